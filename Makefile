@@ -1,0 +1,121 @@
+# desliver: one plain Makefile. Targets: all run test bench lint clean deps.
+# Sources are found by wildcard, one library per layer:
+#   core/   -> libdlcore.a   (geometry, engine; no I/O)
+#   api/    -> libdlapi.a    (JSON, file formats; depends on core)
+#   server/ -> libdlserver.a (daemon; depends on api, core)
+#   cli/    -> bin/desliver  (the command line, links all of the above)
+# Test binaries: tests/unit/test_*.c, each linked with every library and the
+# TetGen oracle bridge (tests/oracle/).
+
+CC      ?= cc
+CXX     ?= g++
+BUILD   ?= build
+BIN     ?= $(BUILD)/bin
+SAN     ?=
+OPT     ?= -O2
+WARN    := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes \
+           -Wmissing-prototypes -Wwrite-strings
+CFLAGS  := -std=c11 $(OPT) -g $(WARN) -D_DEFAULT_SOURCE -D_GNU_SOURCE \
+           -MMD -MP -pthread $(SAN) $(EXTRA_CFLAGS)
+CXXFLAGS:= -std=c++11 $(OPT) -g -Wall -Wextra -MMD -MP -pthread $(SAN)
+LDFLAGS := -pthread $(SAN)
+LIBS    := -lcjson -lmicrohttpd -lm
+TESTLIBS:= -ltet -lstdc++ -lgmp
+
+DEB_PKGS := build-essential pkg-config libmicrohttpd-dev libcjson-dev \
+            libtet1.5-dev libgmp-dev curl
+
+CORE_SRC   := $(wildcard core/*.c)
+API_SRC    := $(wildcard api/*.c)
+SERVER_SRC := $(wildcard server/*.c)
+CLI_SRC    := $(wildcard cli/*.c)
+ORACLE_C   := $(wildcard tests/oracle/*.c)
+ORACLE_CXX := $(wildcard tests/oracle/*.cpp)
+TEST_SRC   := $(wildcard tests/unit/test_*.c)
+BENCH_SRC  := $(wildcard bench/*.c)
+
+obj = $(patsubst %.c,$(BUILD)/%.o,$(1))
+CORE_LIB   := $(BUILD)/libdlcore.a
+API_LIB    := $(BUILD)/libdlapi.a
+SERVER_LIB := $(BUILD)/libdlserver.a
+ORACLE_OBJ := $(call obj,$(ORACLE_C)) \
+              $(patsubst %.cpp,$(BUILD)/%.o,$(ORACLE_CXX))
+TESTS      := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(TEST_SRC))
+BENCHES    := $(patsubst bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC))
+DESLIVER   := $(BIN)/desliver
+
+.PHONY: all run test test-fast bench lint clean deps tests
+all: $(DESLIVER)
+	@mkdir -p bin && ln -sf ../$(DESLIVER) bin/desliver
+
+$(BUILD)/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) -Icore -Iapi -Iserver -c $< -o $@
+
+$(BUILD)/%.o: %.cpp
+	@mkdir -p $(dir $@)
+	$(CXX) $(CXXFLAGS) -Icore -c $< -o $@
+
+$(CORE_LIB): $(call obj,$(CORE_SRC))
+	ar rcs $@ $^
+$(API_LIB): $(call obj,$(API_SRC))
+	ar rcs $@ $^
+$(SERVER_LIB): $(call obj,$(SERVER_SRC))
+	ar rcs $@ $^
+
+LAYERS := $(SERVER_LIB) $(API_LIB) $(CORE_LIB)
+
+$(DESLIVER): $(call obj,$(CLI_SRC)) $(LAYERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(LDFLAGS) $^ $(LIBS) -o $@
+
+$(BUILD)/tests/%: $(BUILD)/tests/unit/%.o $(ORACLE_OBJ) $(LAYERS)
+	@mkdir -p $(dir $@)
+	$(CXX) $(LDFLAGS) $^ $(LIBS) $(TESTLIBS) -o $@
+
+$(BUILD)/bench/%: $(BUILD)/bench/%.o $(ORACLE_OBJ) $(LAYERS)
+	@mkdir -p $(dir $@)
+	$(CXX) $(LDFLAGS) $^ $(LIBS) $(TESTLIBS) -o $@
+
+tests: $(TESTS) $(DESLIVER)
+
+# Installs the Debian packages that are missing (needs root, as on a fresh
+# Debian 12 machine); does nothing when all are present.
+deps:
+	@missing=""; for p in $(DEB_PKGS); do \
+	  dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing:$$missing"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive \
+	    apt-get install -y -qq $$missing; fi
+
+# Everything: the plain build, then the ASan+UBSan build, then the
+# ThreadSanitizer build of the server, each running the suites; the runner
+# sums the per-binary counts into one "N passed, N failed" line.
+test: deps
+	$(MAKE) all tests
+	$(MAKE) BUILD=build-asan \
+	  SAN="-fsanitize=address,undefined -fno-omit-frame-pointer \
+	  -fno-sanitize-recover=all" tests
+	$(MAKE) BUILD=build-tsan OPT=-O1 \
+	  SAN="-fsanitize=thread" build-tsan/bin/desliver
+	sh tests/run.sh
+
+test-fast: tests
+	DL_TEST_FAST=1 sh tests/run.sh build
+
+bench: deps $(BENCHES) $(DESLIVER)
+	sh bench/run.sh
+
+run: deps all
+	$(DESLIVER) serve --listen 127.0.0.1:8080
+
+lint:
+	@! grep -nE '#include *[<"](cjson|microhttpd)' core/*.c core/*.h \
+	  || (echo "core/ must not include cJSON or libmicrohttpd"; exit 1)
+	@echo "lint: ok"
+
+clean:
+	rm -rf build build-asan build-tsan bin
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

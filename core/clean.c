@@ -1,0 +1,326 @@
+/* clean.c: the engine's driver (dl_clean) and the plain Delaunay entry
+ * point; see clean.h. Phases: Delaunay of the originals, N(p), the pass,
+ * Delaunay of the moved points, repair, peeling, export. */
+#include "clean.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "engine_internal.h"
+#include "validate.h"
+
+static const char *phase_names[DL_N_PHASES] = {
+    "nn", "delaunay", "pass", "rebuild", "repair", "peel", "output"};
+
+const char *dl_phase_name(int i)
+{
+    return i >= 0 && i < DL_N_PHASES ? phase_names[i] : "?";
+}
+
+void dl_options_default(dl_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->max_impact = 0.2;
+    o->target_dihedral = 0;
+    o->time_limit = 60;
+    o->seed = 1;
+    o->threads = 0;
+    o->peel = 1;
+    o->periodic = 0;
+    o->box[0] = o->box[1] = o->box[2] = 1;
+}
+
+int dl_options_validate(const dl_options *o, dl_err *err)
+{
+    if (!(o->max_impact >= 0 && o->max_impact < 0.5))
+        return dl_err_set(err, DL_EINPUT, "max_impact = %.17g: must be in "
+                          "[0, 0.5)", o->max_impact);
+    if (!(o->target_dihedral >= 0 && o->target_dihedral < 70.5))
+        return dl_err_set(err, DL_EINPUT, "target_dihedral = %.17g: must be "
+                          "in [0, 70.5) degrees", o->target_dihedral);
+    if (!(o->time_limit >= 0 && o->time_limit <= 1e7))
+        return dl_err_set(err, DL_EINPUT, "time_limit = %.17g: must be in "
+                          "[0, 1e7] seconds (0: none)", o->time_limit);
+    if (o->threads < 0 || o->threads > 256)
+        return dl_err_set(err, DL_EINPUT, "threads = %d: must be in [0, 256]"
+                          " (0: all cores)", o->threads);
+    if (o->peel != 0 && o->peel != 1)
+        return dl_err_set(err, DL_EINPUT, "peel = %d: must be 0 or 1",
+                          o->peel);
+    for (int j = 0; o->periodic && j < 3; j++)
+        if (!(o->box[j] > 0 && o->box[j] <= 1e30))
+            return dl_err_set(err, DL_EINPUT, "box[%d] = %.17g: must be a "
+                              "positive number", j, o->box[j]);
+    return DL_OK;
+}
+
+void dl_mesh_quality(const dl_mesh *m, dl_quality *q)
+{
+    dl_quality_init(q);
+    for (int32_t t = 0; t < m->nt; t++) {
+        double p[4][3];
+        for (int k = 0; k < 4; k++)
+            dl_mesh_vertex(m, t, k, p[k]);
+        dl_tetq tq;
+        dl_tet_quality(p[0], p[1], p[2], p[3], &tq);
+        dl_quality_add(q, &tq);
+    }
+    dl_quality_finish(q);
+}
+
+int dl_delaunay(const double *xyz, int32_t np, int periodic,
+                const double box[3], dl_mesh *out, dl_err *err)
+{
+    static const double unit[3] = {1, 1, 1};
+    memset(out, 0, sizeof *out);
+    if (box == NULL)
+        box = unit;
+    int rc = dl_validate_points(xyz, np, periodic, box, err);
+    if (rc != DL_OK)
+        return rc;
+    dl_space sp;
+    rc = dl_space_build(&sp, xyz, np, periodic, box, 1, err);
+    if (rc == DL_OK)
+        rc = dl_space_export(&sp, NULL, out, err);
+    dl_space_free(&sp);
+    return rc;
+}
+
+/* ---------- peeling ---------- */
+
+static double slot_q(const dl_space *s, int32_t t)
+{
+    const int32_t *v = dl_tri_tets(s->tri) + 4 * (size_t)t;
+    const double *x = dl_tri_xyz(s->tri);
+    return dl_tet_min_dihedral(x + 3 * (size_t)v[0], x + 3 * (size_t)v[1],
+                               x + 3 * (size_t)v[2], x + 3 * (size_t)v[3]);
+}
+
+static int on_boundary(const dl_space *s, const uint8_t *skip, int32_t t)
+{
+    const int32_t *nb = dl_tri_nbrs(s->tri);
+    for (int i = 0; i < 4; i++) {
+        int32_t m = nb[4 * (size_t)t + i] >> 2;
+        if (skip[m] || !dl_space_kept(s, m))
+            return 1;
+    }
+    return 0;
+}
+
+/* Removes hull tets worse than thr, and the tets that become hull tets,
+ * until none is left: the slivers the paper lets migrate to the boundary.
+ * thr <= 0: the worst interior tet sets it. skip[slot] marks peeled tets. */
+static int peel(const dl_space *s, double thr, uint8_t *skip, int32_t *np)
+{
+    int32_t ns = dl_tri_nslots(s->tri), n = 0, head = 0;
+    int32_t *queue = malloc((size_t)(ns + 1) * sizeof *queue);
+    if (queue == NULL)
+        return DL_ENOMEM;
+    if (thr <= 0) {
+        thr = 90;
+        for (int32_t t = 0; t < ns; t++)
+            if (dl_space_kept(s, t) && !on_boundary(s, skip, t)) {
+                double q = slot_q(s, t);
+                if (q < thr)
+                    thr = q;
+            }
+    }
+    uint8_t *queued = calloc((size_t)ns + 1, 1);
+    if (queued == NULL) {
+        free(queue);
+        return DL_ENOMEM;
+    }
+    for (int32_t t = 0; t < ns; t++)
+        if (dl_space_kept(s, t) && on_boundary(s, skip, t)) {
+            queue[n++] = t;
+            queued[t] = 1;
+        }
+    /* a ring: a tet is in the queue at most once at a time */
+    const int32_t *nb = dl_tri_nbrs(s->tri);
+    int32_t peeled = 0, cap = ns + 1, count = n;
+    while (count > 0) {
+        int32_t t = queue[head];
+        head = (head + 1) % cap;
+        count--;
+        queued[t] = 0;
+        if (skip[t] || slot_q(s, t) >= thr)
+            continue;
+        skip[t] = 1;
+        peeled++;
+        for (int i = 0; i < 4; i++) {
+            int32_t m = nb[4 * (size_t)t + i] >> 2;
+            if (!skip[m] && !queued[m] && dl_space_kept(s, m)) {
+                queue[(head + count) % cap] = m;
+                count++;
+                queued[m] = 1;
+            }
+        }
+    }
+    free(queue);
+    free(queued);
+    *np = peeled;
+    return DL_OK;
+}
+
+/* ---------- the driver ---------- */
+
+typedef struct run {
+    dl_engine e;
+    dl_result *res;
+    double t_phase;
+} run;
+
+static void phase_done(run *r, int phase)
+{
+    double now = dl_engine_now();
+    r->res->seconds[phase] += now - r->t_phase;
+    r->t_phase = now;
+}
+
+static int progress(const run *r, const char *phase, double f)
+{
+    const dl_options *o = r->e.opt;
+    if (o->progress && o->progress(o->progress_ctx, phase, f))
+        return dl_err_set(r->e.err, DL_ECANCEL, "canceled during %s", phase);
+    return DL_OK;
+}
+
+static void impact_stats(run *r)
+{
+    dl_engine *e = &r->e;
+    double worst = 0;
+    int32_t moved = 0;
+    for (int32_t i = 0; i < e->n; i++) {
+        const double *a = e->orig + 3 * (size_t)i, *b = e->cur + 3 * (size_t)i;
+        double d = sqrt((a[0] - b[0]) * (a[0] - b[0]) +
+                        (a[1] - b[1]) * (a[1] - b[1]) +
+                        (a[2] - b[2]) * (a[2] - b[2]));
+        if (d > 0)
+            moved++;
+        if (e->nn[i] > 0 && d / e->nn[i] > worst)
+            worst = d / e->nn[i];
+    }
+    r->res->max_impact_used = worst;
+    r->res->n_moved = moved;
+}
+
+static int quality_of_space(const dl_space *sp, const uint8_t *skip,
+                            dl_quality *q, dl_mesh *keep, dl_err *err)
+{
+    dl_mesh m;
+    int rc = dl_space_export(sp, skip, &m, err);
+    if (rc != DL_OK)
+        return rc;
+    dl_mesh_quality(&m, q);
+    if (keep != NULL)
+        *keep = m;
+    else
+        dl_mesh_free(&m);
+    return DL_OK;
+}
+
+static int run_phases(run *r, const double *xyz)
+{
+    dl_engine *e = &r->e;
+    const dl_options *o = e->opt;
+    dl_err *err = e->err;
+    int rc = dl_space_build(&e->sp, xyz, e->n, o->periodic, o->box, o->seed,
+                            err);
+    if (rc != DL_OK)
+        return rc;
+    if ((rc = quality_of_space(&e->sp, NULL, &r->res->before, NULL, err)))
+        return rc;
+    phase_done(r, DL_PHASE_DELAUNAY);
+    dl_engine_nn(e);
+    phase_done(r, DL_PHASE_NN);
+    if ((rc = progress(r, "pass", 0)) != DL_OK)
+        return rc;
+    if (e->phi > 0 && (rc = dl_pass_run(e)) != DL_OK)
+        return rc == DL_ECANCEL
+                   ? dl_err_set(err, rc, "canceled during pass")
+                   : dl_err_set(err, rc, "out of memory in the pass");
+    phase_done(r, DL_PHASE_PASS);
+    dl_space_free(&e->sp);
+    if ((rc = dl_space_build(&e->sp, e->cur, e->n, o->periodic, o->box,
+                             o->seed, err)) != DL_OK)
+        return rc;
+    phase_done(r, DL_PHASE_REBUILD);
+    if (e->phi > 0 && (rc = dl_repair_run(e)) != DL_OK)
+        return dl_err_set(err, rc, "repair failed: %s", dl_strerror(rc));
+    if ((rc = dl_space_verify(&e->sp, err)) != DL_OK)
+        return rc;
+    phase_done(r, DL_PHASE_REPAIR);
+    uint8_t *skip = calloc((size_t)dl_tri_nslots(e->sp.tri) + 1, 1);
+    if (skip == NULL)
+        return dl_err_set(err, DL_ENOMEM, "out of memory peeling");
+    if (!o->periodic && o->peel &&
+        (rc = peel(&e->sp, o->target_dihedral, skip, &r->res->n_peeled))) {
+        free(skip);
+        return dl_err_set(err, rc, "out of memory peeling");
+    }
+    phase_done(r, DL_PHASE_PEEL);
+    rc = quality_of_space(&e->sp, skip, &r->res->after, &r->res->mesh, err);
+    free(skip);
+    impact_stats(r);
+    phase_done(r, DL_PHASE_OUTPUT);
+    return rc;
+}
+
+static int count_threads(int requested)
+{
+    if (requested > 0)
+        return requested;
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n < 1 ? 1 : n > 64 ? 64 : (int)n;
+}
+
+int dl_clean(const double *xyz, int32_t np, const dl_options *opt,
+             dl_result *res, dl_err *err)
+{
+    memset(res, 0, sizeof *res);
+    int rc = dl_options_validate(opt, err);
+    if (rc == DL_OK)
+        rc = dl_validate_points(xyz, np, opt->periodic, opt->box, err);
+    if (rc != DL_OK)
+        return rc;
+    run r;
+    memset(&r, 0, sizeof r);
+    r.res = res;
+    dl_engine *e = &r.e;
+    e->opt = opt;
+    e->n = np;
+    e->orig = xyz;
+    e->phi = opt->max_impact;
+    e->threads = count_threads(opt->threads);
+    e->err = err;
+    e->t_start = r.t_phase = dl_engine_now();
+    e->cur = malloc((size_t)np * 3 * sizeof *e->cur);
+    e->nn = malloc((size_t)np * sizeof *e->nn);
+    if (e->cur == NULL || e->nn == NULL)
+        rc = dl_err_set(err, DL_ENOMEM, "out of memory for %d points",
+                        (int)np);
+    else {
+        memcpy(e->cur, xyz, (size_t)np * 3 * sizeof *e->cur);
+        rc = run_phases(&r, xyz);
+    }
+    res->threads = e->threads;
+    res->repair_rounds = e->repair_rounds;
+    res->repair_moves = e->repair_moves;
+    res->seconds_total = dl_engine_now() - e->t_start;
+    dl_space_free(&e->sp);
+    free(e->cur);
+    free(e->nn);
+    if (rc != DL_OK) {
+        dl_result_free(res);
+        memset(res, 0, sizeof *res);
+    }
+    return rc;
+}
+
+void dl_result_free(dl_result *res)
+{
+    if (res != NULL)
+        dl_mesh_free(&res->mesh);
+}

@@ -1,0 +1,1008 @@
+/* delaunay.c: the dynamic Delaunay triangulation; see delaunay.h.
+ * Insertion is Bowyer-Watson from a visibility walk. Removal re-triangulates
+ * the star of v from the Delaunay triangulation of its link vertices (the
+ * tets of that small triangulation inside the old star, found by flood fill
+ * from the star's boundary faces): with symbolic perturbation both are
+ * unique, so they agree. Every change of a pre-existing tet goes through
+ * tet_kill / nbr_set, which log it while a transaction is open. */
+#include "delaunay.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "order.h"
+#include "predicates.h"
+
+const int DL_FACE[4][3] = {{1, 2, 3}, {0, 3, 2}, {3, 0, 1}, {2, 1, 0}};
+
+#define MAX_TETS ((int32_t)1 << 29)
+
+typedef struct ivec {
+    int32_t *a;
+    int32_t n, cap;
+} ivec;
+
+struct dl_tri {
+    int32_t np, cap_p;
+    double *xyz;
+    int32_t *vtet;          /* a live tet of each vertex, -1 if none */
+    int32_t ns, cap_t;      /* tet slots in use, allocated */
+    int32_t *tet, *nbr;
+    uint32_t *mark;         /* per slot, compared with stamp */
+    uint32_t *born;         /* per slot: the transaction that created it */
+    uint32_t tx_id;         /* current transaction, counted from 1 */
+    uint32_t stamp;
+    int32_t free_head;      /* dead slots, linked through nbr[4t] */
+    int32_t last;           /* walk hint: the last tet created */
+    uint32_t rng;           /* deterministic walk randomisation */
+    ivec cav, bnd, fresh, star, link, inset;
+    int64_t *ekey;          /* edge hash for gluing new tets */
+    int32_t *eval;
+    int32_t ecap;
+    ivec eused;
+    int32_t *bmark;         /* removal: per local face, outer nbr + 1 */
+    int32_t bmark_cap;
+    dl_tri *local;          /* scratch triangulation of a link */
+    /* transaction log */
+    int in_tx;
+    int32_t tx_ns, tx_free;
+    ivec tx_created, tx_killed, tx_kdata, tx_nlog, tx_pid;
+    double *tx_pxyz;
+    int32_t tx_pcap;
+};
+
+/* ---------- small helpers ---------- */
+
+static int ivec_push(ivec *v, int32_t x)
+{
+    if (v->n == v->cap) {
+        int32_t cap = v->cap ? 2 * v->cap : 64;
+        int32_t *a = realloc(v->a, (size_t)cap * sizeof *a);
+        if (a == NULL)
+            return DL_ENOMEM;
+        v->a = a;
+        v->cap = cap;
+    }
+    v->a[v->n++] = x;
+    return DL_OK;
+}
+
+static void ivec_free(ivec *v)
+{
+    free(v->a);
+    v->a = NULL;
+    v->n = v->cap = 0;
+}
+
+static inline const double *P(const dl_tri *t, int32_t v)
+{
+    return t->xyz + 3 * (size_t)v;
+}
+
+static inline uint32_t next_rng(dl_tri *t)
+{
+    t->rng = t->rng * 1664525u + 1013904223u;
+    return t->rng >> 16;
+}
+
+static int oom(dl_err *err)
+{
+    return dl_err_set(err, DL_ENOMEM, "out of memory in the Delaunay kernel");
+}
+
+dl_tri *dl_tri_new(dl_err *err)
+{
+    dl_tri *t = calloc(1, sizeof *t);
+    if (t == NULL) {
+        oom(err);
+        return NULL;
+    }
+    t->free_head = -1;
+    t->last = -1;
+    return t;
+}
+
+void dl_tri_free(dl_tri *t)
+{
+    if (t == NULL)
+        return;
+    free(t->xyz);
+    free(t->vtet);
+    free(t->tet);
+    free(t->nbr);
+    free(t->mark);
+    free(t->born);
+    free(t->ekey);
+    free(t->eval);
+    free(t->bmark);
+    free(t->tx_pxyz);
+    ivec *vs[] = {&t->cav, &t->bnd, &t->fresh, &t->star, &t->link,
+                  &t->inset, &t->eused, &t->tx_created, &t->tx_killed,
+                  &t->tx_kdata, &t->tx_nlog, &t->tx_pid};
+    for (size_t i = 0; i < sizeof vs / sizeof vs[0]; i++)
+        ivec_free(vs[i]);
+    dl_tri_free(t->local);
+    free(t);
+}
+
+int32_t dl_tri_npoints(const dl_tri *t) { return t->np; }
+int32_t dl_tri_nslots(const dl_tri *t) { return t->ns; }
+const int32_t *dl_tri_tets(const dl_tri *t) { return t->tet; }
+const int32_t *dl_tri_nbrs(const dl_tri *t) { return t->nbr; }
+const double *dl_tri_xyz(const dl_tri *t) { return t->xyz; }
+int32_t dl_tri_vertex_tet(const dl_tri *t, int32_t v) { return t->vtet[v]; }
+
+/* ---------- tet slots and the log ---------- */
+
+static int grow_tets(dl_tri *t, int32_t need)
+{
+    if (need <= t->cap_t)
+        return DL_OK;
+    if (need > MAX_TETS)
+        return DL_ERANGE;
+    int64_t cap = t->cap_t ? (int64_t)t->cap_t * 3 / 2 : 1024;
+    if (cap < need)
+        cap = need;
+    if (cap > MAX_TETS)
+        cap = MAX_TETS;
+    int32_t *tet = realloc(t->tet, (size_t)cap * 4 * sizeof *tet);
+    if (tet == NULL)
+        return DL_ENOMEM;
+    t->tet = tet;
+    int32_t *nbr = realloc(t->nbr, (size_t)cap * 4 * sizeof *nbr);
+    if (nbr == NULL)
+        return DL_ENOMEM;
+    t->nbr = nbr;
+    uint32_t *mark = realloc(t->mark, (size_t)cap * sizeof *mark);
+    if (mark == NULL)
+        return DL_ENOMEM;
+    memset(mark + t->cap_t, 0, (size_t)(cap - t->cap_t) * sizeof *mark);
+    t->mark = mark;
+    uint32_t *born = realloc(t->born, (size_t)cap * sizeof *born);
+    if (born == NULL)
+        return DL_ENOMEM;
+    memset(born + t->cap_t, 0, (size_t)(cap - t->cap_t) * sizeof *born);
+    t->born = born;
+    t->cap_t = (int32_t)cap;
+    return DL_OK;
+}
+
+/* A fresh slot holding a b c d; neighbours are set by the caller. */
+static int tet_new(dl_tri *t, int32_t a, int32_t b, int32_t c, int32_t d,
+                   int32_t *out)
+{
+    int32_t s;
+    if (t->free_head >= 0) {
+        s = t->free_head;
+        t->free_head = t->nbr[4 * s];
+    } else {
+        int rc = grow_tets(t, t->ns + 1);
+        if (rc != DL_OK)
+            return rc;
+        s = t->ns++;
+    }
+    int32_t *v = t->tet + 4 * (size_t)s;
+    v[0] = a; v[1] = b; v[2] = c; v[3] = d;
+    t->mark[s] = 0;
+    t->born[s] = t->in_tx ? t->tx_id : 0;
+    if (t->in_tx && ivec_push(&t->tx_created, s) != DL_OK)
+        return DL_ENOMEM;
+    *out = s;
+    return DL_OK;
+}
+
+static void free_push(dl_tri *t, int32_t s)
+{
+    t->tet[4 * (size_t)s] = DL_DEAD;
+    t->nbr[4 * (size_t)s] = t->free_head;
+    t->free_head = s;
+}
+
+static int tet_kill(dl_tri *t, int32_t s)
+{
+    if (!t->in_tx) {
+        free_push(t, s);
+        return DL_OK;
+    }
+    if (ivec_push(&t->tx_killed, s) != DL_OK)
+        return DL_ENOMEM;
+    for (int i = 0; i < 4; i++)
+        if (ivec_push(&t->tx_kdata, t->tet[4 * (size_t)s + i]) != DL_OK)
+            return DL_ENOMEM;
+    for (int i = 0; i < 4; i++)
+        if (ivec_push(&t->tx_kdata, t->nbr[4 * (size_t)s + i]) != DL_OK)
+            return DL_ENOMEM;
+    t->tet[4 * (size_t)s] = DL_DEAD;
+    return DL_OK;
+}
+
+static int nbr_set(dl_tri *t, int32_t slot, int32_t value)
+{
+    if (t->in_tx) {
+        if (ivec_push(&t->tx_nlog, slot) != DL_OK ||
+            ivec_push(&t->tx_nlog, t->nbr[slot]) != DL_OK)
+            return DL_ENOMEM;
+    }
+    t->nbr[slot] = value;
+    return DL_OK;
+}
+
+static int link2(dl_tri *t, int32_t a, int32_t b)
+{
+    if (nbr_set(t, a, b) != DL_OK || nbr_set(t, b, a) != DL_OK)
+        return DL_ENOMEM;
+    return DL_OK;
+}
+
+void dl_tri_begin(dl_tri *t)
+{
+    t->in_tx = 1;
+    t->tx_id++;
+    t->tx_ns = t->ns;
+    t->tx_free = t->free_head;
+    t->tx_created.n = t->tx_killed.n = t->tx_kdata.n = 0;
+    t->tx_nlog.n = t->tx_pid.n = 0;
+}
+
+void dl_tri_commit(dl_tri *t)
+{
+    for (int32_t k = 0; k < t->tx_killed.n; k++)
+        free_push(t, t->tx_killed.a[k]);
+    t->in_tx = 0;
+}
+
+static void set_vtet(dl_tri *t, int32_t s)
+{
+    for (int i = 0; i < 4; i++) {
+        int32_t v = t->tet[4 * (size_t)s + i];
+        if (v >= 0)
+            t->vtet[v] = s;
+    }
+}
+
+void dl_tri_rollback(dl_tri *t)
+{
+    for (int32_t k = 0; k < t->tx_killed.n; k++) {
+        int32_t s = t->tx_killed.a[k];
+        const int32_t *d = t->tx_kdata.a + 8 * (size_t)k;
+        memcpy(t->tet + 4 * (size_t)s, d, 4 * sizeof *d);
+        memcpy(t->nbr + 4 * (size_t)s, d + 4, 4 * sizeof *d);
+    }
+    for (int32_t k = t->tx_nlog.n - 2; k >= 0; k -= 2)
+        t->nbr[t->tx_nlog.a[k]] = t->tx_nlog.a[k + 1];
+    for (int32_t k = t->tx_created.n - 1; k >= 0; k--) {
+        int32_t s = t->tx_created.a[k];
+        if (s < t->tx_ns)
+            free_push(t, s);
+        else
+            t->tet[4 * (size_t)s] = DL_DEAD;
+    }
+    t->ns = t->tx_ns;
+    t->free_head = t->tx_free;
+    for (int32_t k = t->tx_pid.n - 1; k >= 0; k--)
+        memcpy(t->xyz + 3 * (size_t)t->tx_pid.a[k], t->tx_pxyz + 3 * k,
+               3 * sizeof(double));
+    /* Killed tets that pre-existed are live again: they cover every vertex
+     * whose star changed. */
+    for (int32_t k = 0; k < t->tx_killed.n; k++) {
+        int32_t s = t->tx_killed.a[k];
+        if (t->tet[4 * (size_t)s] != DL_DEAD)
+            set_vtet(t, s);
+    }
+    if (t->last >= t->ns || t->tet[4 * (size_t)t->last] == DL_DEAD)
+        t->last = t->tx_killed.n ? t->tx_killed.a[0] : -1;
+    t->in_tx = 0;
+}
+
+int32_t dl_tri_ncreated(const dl_tri *t) { return t->tx_created.n; }
+const int32_t *dl_tri_created(const dl_tri *t) { return t->tx_created.a; }
+int32_t dl_tri_nkilled(const dl_tri *t) { return t->tx_killed.n; }
+
+int32_t dl_tri_killed_slot(const dl_tri *t, int32_t k)
+{
+    return t->tx_killed.a[k];
+}
+
+const int32_t *dl_tri_killed_tet(const dl_tri *t, int32_t k)
+{
+    /* a slot created in this transaction was not there before begin */
+    if (t->born[t->tx_killed.a[k]] == t->tx_id)
+        return NULL;
+    return t->tx_kdata.a + 8 * (size_t)k;
+}
+
+/* ---------- predicates on tets ---------- */
+
+static inline int inf_pos(const int32_t *v)
+{
+    for (int i = 0; i < 4; i++)
+        if (v[i] == DL_VINF)
+            return i;
+    return -1;
+}
+
+/* Is p inside the circumsphere of tet s (for an infinite tet: beyond its
+ * hull face, or on its plane inside its circumcircle)? */
+static int in_conflict(const dl_tri *t, int32_t s, const double *p)
+{
+    const int32_t *v = t->tet + 4 * (size_t)s;
+    int k = inf_pos(v);
+    if (k < 0)
+        return dl_insphere_sos(P(t, v[0]), P(t, v[1]), P(t, v[2]),
+                               P(t, v[3]), p) > 0;
+    const double *q[4];
+    for (int i = 0; i < 4; i++)
+        q[i] = i == k ? p : P(t, v[i]);
+    int o = dl_orient3d(q[0], q[1], q[2], q[3]);
+    if (o != 0)
+        return o > 0;
+    const int *f = DL_FACE[k];
+    return dl_incircle_sos(P(t, v[f[0]]), P(t, v[f[1]]), P(t, v[f[2]]),
+                           p) > 0;
+}
+
+/* Visibility walk from tet s to a tet in conflict with p: a finite tet
+ * containing p, or an infinite tet whose hull face p sees. */
+static int32_t locate(dl_tri *t, const double *p, int32_t s)
+{
+    if (s < 0 || s >= t->ns || t->tet[4 * (size_t)s] == DL_DEAD)
+        s = t->last;
+    int k = inf_pos(t->tet + 4 * (size_t)s);
+    if (k >= 0)
+        s = t->nbr[4 * (size_t)s + k] >> 2;
+    for (;;) {
+        const int32_t *v = t->tet + 4 * (size_t)s;
+        if (inf_pos(v) >= 0)
+            return s;
+        int r = (int)(next_rng(t) & 3), moved = 0;
+        for (int j = 0; j < 4 && !moved; j++) {
+            int i = (r + j) & 3;
+            const int *f = DL_FACE[i];
+            if (dl_orient3d(P(t, v[f[0]]), P(t, v[f[1]]), P(t, v[f[2]]),
+                            p) > 0) {
+                s = t->nbr[4 * (size_t)s + i] >> 2;
+                moved = 1;
+            }
+        }
+        if (!moved)
+            return s;
+    }
+}
+
+/* ---------- gluing new tets around an apex ---------- */
+
+static int edge_table(dl_tri *t, int32_t nfaces)
+{
+    int32_t need = 8;
+    while (need < 4 * nfaces)
+        need *= 2;
+    if (need > t->ecap) {
+        int64_t *k = realloc(t->ekey, (size_t)need * sizeof *k);
+        if (k == NULL)
+            return DL_ENOMEM;
+        t->ekey = k;
+        int32_t *v = realloc(t->eval, (size_t)need * sizeof *v);
+        if (v == NULL)
+            return DL_ENOMEM;
+        t->eval = v;
+        for (int32_t i = t->ecap; i < need; i++)
+            t->ekey[i] = -1;
+        for (int32_t i = 0; i < t->ecap; i++)
+            t->ekey[i] = -1;
+        t->ecap = need;
+    }
+    return DL_OK;
+}
+
+/* The tets in t->fresh all have their apex at position 3 and faces 0..2
+ * still unlinked: link them to each other by the edge each face shares. */
+static int glue_fresh(dl_tri *t)
+{
+    int rc = edge_table(t, 3 * t->fresh.n);
+    if (rc != DL_OK)
+        return rc;
+    uint32_t mask = (uint32_t)t->ecap - 1;
+    t->eused.n = 0;
+    for (int32_t k = 0; k < t->fresh.n; k++) {
+        int32_t s = t->fresh.a[k];
+        const int32_t *v = t->tet + 4 * (size_t)s;
+        for (int i = 0; i < 3; i++) {
+            int32_t a = v[(i + 1) % 3], b = v[(i + 2) % 3];
+            if (a > b) { int32_t x = a; a = b; b = x; }
+            int64_t key = ((int64_t)(a + 2) << 32) | (uint32_t)(b + 2);
+            uint32_t h = (uint32_t)((uint64_t)key * 0x9E3779B97F4A7C15ull
+                                    >> 40) & mask;
+            while (t->ekey[h] != -1 && t->ekey[h] != key)
+                h = (h + 1) & mask;
+            if (t->ekey[h] == key) {
+                if (link2(t, 4 * s + i, t->eval[h]) != DL_OK)
+                    return DL_ENOMEM;
+                t->ekey[h] = -2; /* matched: a tombstone keeps probing */
+            } else {
+                t->ekey[h] = key;
+                t->eval[h] = 4 * s + i;
+                if (ivec_push(&t->eused, (int32_t)h) != DL_OK)
+                    return DL_ENOMEM;
+            }
+        }
+    }
+    for (int32_t k = 0; k < t->eused.n; k++)
+        t->ekey[t->eused.a[k]] = -1;
+    return DL_OK;
+}
+
+/* ---------- insertion ---------- */
+
+/* Bowyer-Watson insertion of vertex v (coordinates already in xyz). */
+static int insert_vertex(dl_tri *t, int32_t v, int32_t hint)
+{
+    const double *p = P(t, v);
+    int32_t c = locate(t, p, hint);
+    if (!in_conflict(t, c, p))
+        return DL_EGEOM; /* p coincides with a vertex */
+    t->stamp += 2;
+    uint32_t in = t->stamp, out = t->stamp + 1;
+    t->cav.n = t->bnd.n = t->fresh.n = 0;
+    t->mark[c] = in;
+    if (ivec_push(&t->cav, c) != DL_OK)
+        return DL_ENOMEM;
+    for (int32_t k = 0; k < t->cav.n; k++) {
+        int32_t s = t->cav.a[k];
+        for (int i = 0; i < 4; i++) {
+            int32_t n = t->nbr[4 * (size_t)s + i] >> 2;
+            if (t->mark[n] == in)
+                continue;
+            int rc;
+            if (t->mark[n] != out && in_conflict(t, n, p)) {
+                t->mark[n] = in;
+                rc = ivec_push(&t->cav, n);
+            } else {
+                t->mark[n] = out;
+                rc = ivec_push(&t->bnd, 4 * s + i);
+            }
+            if (rc != DL_OK)
+                return rc;
+        }
+    }
+    for (int32_t k = 0; k < t->bnd.n; k++) {
+        int32_t f = t->bnd.a[k], s = f >> 2, i = f & 3, ns;
+        const int32_t *sv = t->tet + 4 * (size_t)s;
+        int32_t a = sv[DL_FACE[i][0]], b = sv[DL_FACE[i][1]],
+                cc = sv[DL_FACE[i][2]];
+        int rc = tet_new(t, a, cc, b, v, &ns);
+        if (rc != DL_OK)
+            return rc;
+        /* tet_new may have moved the arrays; outer is read afterwards */
+        int32_t outer = t->nbr[(size_t)f];
+        if (link2(t, 4 * ns + 3, outer) != DL_OK ||
+            ivec_push(&t->fresh, ns) != DL_OK)
+            return DL_ENOMEM;
+        t->mark[ns] = 0;
+    }
+    for (int32_t k = 0; k < t->cav.n; k++)
+        if (tet_kill(t, t->cav.a[k]) != DL_OK)
+            return DL_ENOMEM;
+    int rc = glue_fresh(t);
+    if (rc != DL_OK)
+        return rc;
+    for (int32_t k = 0; k < t->fresh.n; k++)
+        set_vtet(t, t->fresh.a[k]);
+    t->last = t->fresh.a[0];
+    return DL_OK;
+}
+
+/* ---------- building ---------- */
+
+static int reserve_points(dl_tri *t, int32_t np)
+{
+    if (np <= t->cap_p)
+        return DL_OK;
+    double *x = realloc(t->xyz, (size_t)np * 3 * sizeof *x);
+    if (x == NULL)
+        return DL_ENOMEM;
+    t->xyz = x;
+    int32_t *vt = realloc(t->vtet, (size_t)np * sizeof *vt);
+    if (vt == NULL)
+        return DL_ENOMEM;
+    t->vtet = vt;
+    t->cap_p = np;
+    return DL_OK;
+}
+
+static void reset(dl_tri *t)
+{
+    t->ns = 0;
+    t->free_head = -1;
+    t->last = -1;
+    t->in_tx = 0;
+    t->rng = 12345u;
+}
+
+static int collinear(const double *a, const double *b, const double *c)
+{
+    /* exact: all three coordinate projections have zero orientation,
+     * each computed as an orient3d of points lifted to a plane */
+    for (int ax = 0; ax < 3; ax++) {
+        int i = (ax + 1) % 3, j = (ax + 2) % 3;
+        double A[3] = {a[i], a[j], 0}, B[3] = {b[i], b[j], 0},
+               C[3] = {c[i], c[j], 0}, D[3] = {0, 0, 1};
+        if (dl_orient3d(A, B, C, D) != 0)
+            return 0;
+    }
+    return 1;
+}
+
+/* Finds four affinely independent points, in order of appearance. */
+static int first_simplex(const dl_tri *t, const int32_t *order, int32_t n,
+                         int32_t q[4])
+{
+    int32_t k = 1;
+    q[0] = order[0];
+    q[1] = order[1];
+    for (k = 2; k < n && collinear(P(t, q[0]), P(t, q[1]), P(t, order[k]));)
+        k++;
+    if (k == n)
+        return DL_EGEOM;
+    q[2] = order[k];
+    for (k = 2; k < n; k++) {
+        int o = dl_orient3d(P(t, q[0]), P(t, q[1]), P(t, q[2]),
+                            P(t, order[k]));
+        if (o != 0) {
+            q[3] = order[k];
+            if (o < 0) { int32_t x = q[1]; q[1] = q[2]; q[2] = x; }
+            return DL_OK;
+        }
+    }
+    return DL_EGEOM;
+}
+
+static int make_first_tet(dl_tri *t, const int32_t q[4])
+{
+    int32_t s, h;
+    int rc = tet_new(t, q[0], q[1], q[2], q[3], &s);
+    if (rc != DL_OK)
+        return rc;
+    t->fresh.n = 0;
+    for (int i = 0; i < 4; i++) {
+        const int32_t *v = t->tet + 4 * (size_t)s;
+        rc = tet_new(t, v[DL_FACE[i][0]], v[DL_FACE[i][1]], v[DL_FACE[i][2]],
+                     DL_VINF, &h);
+        if (rc != DL_OK || (rc = link2(t, 4 * s + i, 4 * h + 3)) != DL_OK ||
+            (rc = ivec_push(&t->fresh, h)) != DL_OK)
+            return rc;
+    }
+    if ((rc = glue_fresh(t)) != DL_OK)
+        return rc;
+    set_vtet(t, s);
+    t->last = s;
+    return DL_OK;
+}
+
+/* Triangulates xyz in the given insertion order. */
+static int build_ordered(dl_tri *t, const double *xyz, int32_t np,
+                         const int32_t *order)
+{
+    reset(t);
+    int rc = reserve_points(t, np);
+    if (rc != DL_OK)
+        return rc;
+    memcpy(t->xyz, xyz, (size_t)np * 3 * sizeof *xyz);
+    t->np = np;
+    for (int32_t v = 0; v < np; v++)
+        t->vtet[v] = -1;
+    if (np < 4)
+        return DL_EGEOM;
+    int32_t q[4];
+    if ((rc = first_simplex(t, order, np, q)) != DL_OK)
+        return rc;
+    if ((rc = grow_tets(t, np > 64 ? 7 * np : 512)) != DL_OK ||
+        (rc = make_first_tet(t, q)) != DL_OK)
+        return rc;
+    for (int32_t k = 0; k < np; k++) {
+        int32_t v = order[k];
+        if (v == q[0] || v == q[1] || v == q[2] || v == q[3])
+            continue;
+        if ((rc = insert_vertex(t, v, t->last)) != DL_OK)
+            return rc;
+    }
+    return DL_OK;
+}
+
+int dl_tri_build(dl_tri *t, const double *xyz, int32_t np, uint64_t seed,
+                 dl_err *err)
+{
+    if (np < 4)
+        return dl_err_set(err, DL_EGEOM, "need at least 4 points, got %d",
+                          (int)np);
+    int32_t *order = malloc((size_t)np * sizeof *order);
+    if (order == NULL)
+        return oom(err);
+    int rc = dl_order_brio(xyz, np, seed, order);
+    if (rc == DL_OK)
+        rc = build_ordered(t, xyz, np, order);
+    free(order);
+    if (rc == DL_ENOMEM)
+        return oom(err);
+    if (rc == DL_ERANGE)
+        return dl_err_set(err, rc, "more than 2^29 tetrahedra");
+    if (rc == DL_EGEOM)
+        return dl_err_set(err, rc, "points are coplanar or repeated");
+    return rc;
+}
+
+/* ---------- stars and removal ---------- */
+
+int dl_tri_star(const dl_tri *t, int32_t v, int32_t *out, int cap)
+{
+    /* Depth-first over tets containing v; visited ones are looked up in
+     * out itself, which stays short (a vertex has tens of tets). */
+    int32_t s0 = t->vtet[v];
+    int n = 0, full = 0;
+    if (s0 < 0)
+        return 0;
+    int32_t stack[512];
+    int top = 0;
+    stack[top++] = s0;
+    int32_t seen[1024];
+    int nseen = 0;
+    seen[nseen++] = s0;
+    while (top > 0) {
+        int32_t s = stack[--top];
+        if (n < cap)
+            out[n] = s;
+        else
+            full = 1;
+        n++;
+        const int32_t *tv = t->tet + 4 * (size_t)s;
+        for (int i = 0; i < 4; i++) {
+            if (tv[i] == v)
+                continue;
+            int32_t m = t->nbr[4 * (size_t)s + i] >> 2;
+            int dup = 0;
+            for (int j = 0; j < nseen && !dup; j++)
+                dup = seen[j] == m;
+            if (dup)
+                continue;
+            if (nseen == 1024 || top == 512)
+                return -(1 << 30); /* absurd star: refuse, don't truncate */
+            seen[nseen++] = m;
+            stack[top++] = m;
+        }
+    }
+    return full ? -n : n;
+}
+
+static int collect_star(dl_tri *t, int32_t v)
+{
+    int cap = t->star.cap > 0 ? t->star.cap : 256;
+    for (;;) {
+        if (t->star.cap < cap) {
+            int32_t *a = realloc(t->star.a, (size_t)cap * sizeof *a);
+            if (a == NULL)
+                return DL_ENOMEM;
+            t->star.a = a;
+            t->star.cap = cap;
+        }
+        int n = dl_tri_star(t, v, t->star.a, cap);
+        if (n >= 0) {
+            t->star.n = n;
+            return DL_OK;
+        }
+        if (n == -(1 << 30))
+            return DL_EGEOM;
+        cap = 2 * -n;
+    }
+}
+
+/* Link vertices of the star (finite ones, in order of first appearance). */
+static int collect_link(dl_tri *t, int32_t v, int *has_inf)
+{
+    t->link.n = 0;
+    *has_inf = 0;
+    for (int32_t k = 0; k < t->star.n; k++) {
+        const int32_t *tv = t->tet + 4 * (size_t)t->star.a[k];
+        for (int i = 0; i < 4; i++) {
+            int32_t w = tv[i];
+            if (w == v)
+                continue;
+            if (w == DL_VINF) {
+                *has_inf = 1;
+                continue;
+            }
+            int dup = 0;
+            for (int32_t j = 0; j < t->link.n && !dup; j++)
+                dup = t->link.a[j] == w;
+            if (!dup && ivec_push(&t->link, w) != DL_OK)
+                return DL_ENOMEM;
+        }
+    }
+    return DL_OK;
+}
+
+static int32_t local_id(const dl_tri *t, int32_t g)
+{
+    if (g == DL_VINF)
+        return DL_VINF;
+    for (int32_t j = 0; j < t->link.n; j++)
+        if (t->link.a[j] == g)
+            return j;
+    return -3;
+}
+
+/* Is face i of local tet s the oriented triangle (a,b,c) up to rotation? */
+static int face_is(const dl_tri *L, int32_t s, int i, const int32_t f[3])
+{
+    const int32_t *v = L->tet + 4 * (size_t)s;
+    int32_t g[3] = {v[DL_FACE[i][0]], v[DL_FACE[i][1]], v[DL_FACE[i][2]]};
+    for (int r = 0; r < 3; r++)
+        if (g[r] == f[0] && g[(r + 1) % 3] == f[1] && g[(r + 2) % 3] == f[2])
+            return 1;
+    return 0;
+}
+
+/* Finds the local tet and face equal to the oriented local face f. */
+static int find_local_face(dl_tri *t, const int32_t f[3], int32_t *face)
+{
+    dl_tri *L = t->local;
+    int32_t anchor = f[0] >= 0 ? f[0] : f[1];
+    int32_t buf[512];
+    int n = dl_tri_star(L, anchor, buf, 512);
+    if (n < 0)
+        return DL_EINTERNAL;
+    for (int k = 0; k < n; k++)
+        for (int i = 0; i < 4; i++)
+            if (face_is(L, buf[k], i, f)) {
+                *face = 4 * buf[k] + i;
+                return DL_OK;
+            }
+    return DL_EINTERNAL;
+}
+
+/* Marks the hole's boundary in the local triangulation and seeds the
+ * flood fill with the local tets just inside it. */
+static int mark_hole_boundary(dl_tri *t, int32_t v)
+{
+    dl_tri *L = t->local;
+    if (L->ns > t->bmark_cap) {
+        int32_t *b = realloc(t->bmark, (size_t)L->ns * 4 * sizeof *b);
+        if (b == NULL)
+            return DL_ENOMEM;
+        t->bmark = b;
+        t->bmark_cap = L->ns;
+    }
+    memset(t->bmark, 0, (size_t)L->ns * 4 * sizeof *t->bmark);
+    L->stamp += 2;
+    t->inset.n = 0;
+    for (int32_t k = 0; k < t->star.n; k++) {
+        int32_t s = t->star.a[k];
+        const int32_t *sv = t->tet + 4 * (size_t)s;
+        int i = 0;
+        while (sv[i] != v)
+            i++;
+        int32_t f[3], face;
+        for (int j = 0; j < 3; j++)
+            f[j] = local_id(t, sv[DL_FACE[i][j]]);
+        int rc = find_local_face(t, f, &face);
+        if (rc != DL_OK)
+            return rc;
+        t->bmark[face] = t->nbr[4 * (size_t)s + i] + 1;
+        int32_t ls = face >> 2;
+        if (L->mark[ls] != L->stamp) {
+            L->mark[ls] = L->stamp;
+            if (ivec_push(&t->inset, ls) != DL_OK)
+                return DL_ENOMEM;
+        }
+    }
+    return DL_OK;
+}
+
+static int flood_hole(dl_tri *t)
+{
+    dl_tri *L = t->local;
+    for (int32_t k = 0; k < t->inset.n; k++) {
+        int32_t s = t->inset.a[k];
+        for (int i = 0; i < 4; i++) {
+            if (t->bmark[4 * s + i])
+                continue;
+            int32_t m = L->nbr[4 * (size_t)s + i] >> 2;
+            if (L->mark[m] == L->stamp)
+                continue;
+            L->mark[m] = L->stamp;
+            if (ivec_push(&t->inset, m) != DL_OK)
+                return DL_ENOMEM;
+        }
+    }
+    return DL_OK;
+}
+
+/* Copies the flooded local tets into t. While gluing, L->mark[s] holds
+ * the index of local tet s in t->inset (and so of its copy in t->fresh). */
+static int glue_hole(dl_tri *t)
+{
+    dl_tri *L = t->local;
+    t->fresh.n = 0;
+    for (int32_t k = 0; k < t->inset.n; k++) {
+        const int32_t *lv = L->tet + 4 * (size_t)t->inset.a[k];
+        int32_t g[4], s;
+        for (int i = 0; i < 4; i++)
+            g[i] = lv[i] == DL_VINF ? DL_VINF : t->link.a[lv[i]];
+        int rc = tet_new(t, g[0], g[1], g[2], g[3], &s);
+        if (rc != DL_OK || (rc = ivec_push(&t->fresh, s)) != DL_OK)
+            return rc;
+        L->mark[t->inset.a[k]] = (uint32_t)k; /* local slot -> fresh index */
+    }
+    for (int32_t k = 0; k < t->inset.n; k++) {
+        int32_t ls = t->inset.a[k], s = t->fresh.a[k];
+        for (int i = 0; i < 4; i++) {
+            int32_t b = t->bmark[4 * ls + i];
+            if (b) {
+                if (link2(t, 4 * s + i, b - 1) != DL_OK)
+                    return DL_ENOMEM;
+            } else {
+                int32_t ln = L->nbr[4 * (size_t)ls + i];
+                uint32_t idx = L->mark[ln >> 2];
+                if (idx >= (uint32_t)t->inset.n ||
+                    t->inset.a[idx] != ln >> 2)
+                    return DL_EINTERNAL; /* the fill leaked out */
+                int32_t gs = t->fresh.a[idx];
+                t->nbr[4 * (size_t)s + i] = 4 * gs + (ln & 3);
+            }
+        }
+    }
+    L->stamp += 2; /* the marks were overwritten by indices */
+    return DL_OK;
+}
+
+/* Removes v from the triangulation; *hint receives a tet near it.
+ * DL_EGEOM, with nothing changed, when the link cannot be triangulated. */
+static int remove_vertex(dl_tri *t, int32_t v, int32_t *hint)
+{
+    int has_inf, rc;
+    if ((rc = collect_star(t, v)) != DL_OK ||
+        (rc = collect_link(t, v, &has_inf)) != DL_OK)
+        return rc;
+    if (t->local == NULL && (t->local = dl_tri_new(NULL)) == NULL)
+        return DL_ENOMEM;
+    /* the local triangulation works on copies of the link's points */
+    dl_tri *L = t->local;
+    int32_t n = t->link.n;
+    if (n < 4)
+        return DL_EGEOM;
+    if ((rc = reserve_points(L, n)) != DL_OK)
+        return rc;
+    double *tmp = L->xyz;
+    for (int32_t j = 0; j < n; j++)
+        memcpy(tmp + 3 * j, P(t, t->link.a[j]), 3 * sizeof(double));
+    int32_t order[1024];
+    if (n > 1024)
+        return DL_EGEOM;
+    for (int32_t j = 0; j < n; j++)
+        order[j] = j;
+    /* build_ordered copies xyz onto itself: memcpy of identical buffers is
+     * undefined, so move the copy aside first */
+    double stackbuf[3 * 256];
+    double *src = n <= 256 ? stackbuf : malloc((size_t)n * 3 * sizeof *src);
+    if (src == NULL)
+        return DL_ENOMEM;
+    memcpy(src, tmp, (size_t)n * 3 * sizeof *src);
+    rc = build_ordered(L, src, n, order);
+    if (src != stackbuf)
+        free(src);
+    if (rc != DL_OK)
+        return rc == DL_ENOMEM ? rc : DL_EGEOM;
+    if ((rc = mark_hole_boundary(t, v)) != DL_OK ||
+        (rc = flood_hole(t)) != DL_OK)
+        return rc;
+    (void)has_inf;
+    if ((rc = glue_hole(t)) != DL_OK)
+        return rc;
+    for (int32_t k = 0; k < t->star.n; k++)
+        if ((rc = tet_kill(t, t->star.a[k])) != DL_OK)
+            return rc;
+    for (int32_t k = 0; k < t->fresh.n; k++)
+        set_vtet(t, t->fresh.a[k]);
+    t->vtet[v] = -1;
+    *hint = t->fresh.n ? t->fresh.a[0] : t->last;
+    t->last = *hint;
+    return DL_OK;
+}
+
+static int log_point(dl_tri *t, int32_t v)
+{
+    if (!t->in_tx)
+        return DL_OK;
+    int32_t k = t->tx_pid.n;
+    if (k + 1 > t->tx_pcap) {
+        int32_t cap = t->tx_pcap ? 2 * t->tx_pcap : 16;
+        double *a = realloc(t->tx_pxyz, (size_t)cap * 3 * sizeof *a);
+        if (a == NULL)
+            return DL_ENOMEM;
+        t->tx_pxyz = a;
+        t->tx_pcap = cap;
+    }
+    memcpy(t->tx_pxyz + 3 * k, P(t, v), 3 * sizeof(double));
+    return ivec_push(&t->tx_pid, v);
+}
+
+int dl_tri_move(dl_tri *t, int32_t v, const double p[3], dl_err *err)
+{
+    int32_t hint;
+    int rc = remove_vertex(t, v, &hint);
+    if (rc == DL_OK && (rc = log_point(t, v)) == DL_OK) {
+        memcpy(t->xyz + 3 * (size_t)v, p, 3 * sizeof(double));
+        rc = insert_vertex(t, v, hint);
+    }
+    switch (rc) {
+    case DL_OK: return DL_OK;
+    case DL_ENOMEM: return oom(err);
+    case DL_EGEOM:
+        return dl_err_set(err, rc, "vertex %d cannot be moved: degenerate "
+                          "link", (int)v);
+    default:
+        return dl_err_set(err, rc, "internal error moving vertex %d",
+                          (int)v);
+    }
+}
+
+/* ---------- checking ---------- */
+
+static int same_face(const dl_tri *t, int32_t s, int i, int32_t m, int j)
+{
+    const int32_t *a = t->tet + 4 * (size_t)s, *b = t->tet + 4 * (size_t)m;
+    int32_t f[3] = {a[DL_FACE[i][0]], a[DL_FACE[i][2]], a[DL_FACE[i][1]]};
+    int32_t g[3] = {b[DL_FACE[j][0]], b[DL_FACE[j][1]], b[DL_FACE[j][2]]};
+    for (int r = 0; r < 3; r++)
+        if (g[r] == f[0] && g[(r + 1) % 3] == f[1] && g[(r + 2) % 3] == f[2])
+            return 1;
+    return 0;
+}
+
+static int check_tet(const dl_tri *t, int32_t s, int full, dl_err *err)
+{
+    const int32_t *v = t->tet + 4 * (size_t)s;
+    int k = inf_pos(v);
+    for (int i = 0; i < 4; i++)
+        if (v[i] != DL_VINF && (v[i] < 0 || v[i] >= t->np))
+            return dl_err_set(err, DL_EINTERNAL, "tet %d: bad vertex %d",
+                              (int)s, (int)v[i]);
+    if (k < 0 && dl_orient3d(P(t, v[0]), P(t, v[1]), P(t, v[2]),
+                             P(t, v[3])) <= 0)
+        return dl_err_set(err, DL_EINTERNAL, "tet %d not positive", (int)s);
+    for (int i = 0; i < 4; i++) {
+        int32_t f = t->nbr[4 * (size_t)s + i], m = f >> 2;
+        if (m < 0 || m >= t->ns || t->tet[4 * (size_t)m] == DL_DEAD ||
+            t->nbr[f] != 4 * s + i || !same_face(t, s, i, m, f & 3))
+            return dl_err_set(err, DL_EINTERNAL,
+                              "tet %d face %d: bad neighbour", (int)s, i);
+        int32_t w = t->tet[(size_t)f];
+        if (full && k < 0 && w != DL_VINF &&
+            dl_insphere_sos(P(t, v[0]), P(t, v[1]), P(t, v[2]), P(t, v[3]),
+                            P(t, w)) > 0)
+            return dl_err_set(err, DL_EINTERNAL,
+                              "tet %d face %d: not locally Delaunay", (int)s,
+                              i);
+    }
+    return DL_OK;
+}
+
+int dl_tri_check(const dl_tri *t, int full, dl_err *err)
+{
+    for (int32_t s = 0; s < t->ns; s++) {
+        if (t->tet[4 * (size_t)s] == DL_DEAD)
+            continue;
+        int rc = check_tet(t, s, full, err);
+        if (rc != DL_OK)
+            return rc;
+    }
+    for (int32_t v = 0; v < t->np; v++) {
+        int32_t s = t->vtet[v];
+        if (s < 0)
+            continue;
+        const int32_t *tv = t->tet + 4 * (size_t)s;
+        if (tv[0] == DL_DEAD ||
+            (tv[0] != v && tv[1] != v && tv[2] != v && tv[3] != v))
+            return dl_err_set(err, DL_EINTERNAL, "vertex %d: stale tet %d",
+                              (int)v, (int)s);
+    }
+    return DL_OK;
+}

@@ -1,0 +1,81 @@
+/* delaunay.h: a dynamic 3D Delaunay triangulation (dl_tri) with adjacency,
+ * supporting bulk build, insert (Bowyer-Watson), remove, move, and
+ * transactions that can be rolled back (the repair loop tries a move, scores
+ * it, and keeps or undoes it).
+ *
+ * Layout (after MMG): points xyz[3v], tets tet[4t], neighbours nbr[4t+i] =
+ * 4t'+i' (the tet across face i and the index of the same face in t').
+ * Face i is opposite vertex i; its vertices are DL_FACE[i][0..2], ordered so
+ * that its normal points out of the tet. Every finite tet is positively
+ * oriented (dl_orient3d > 0). The convex hull is closed by tets with the
+ * infinite vertex DL_VINF; replacing DL_VINF by a point far beyond the hull
+ * face makes such a tet positive too. Dead tets have tet[4t] == DL_DEAD.
+ * Ties (cospherical points) are broken by dl_insphere_sos, so the
+ * triangulation of a point set is unique whatever the insertion order.
+ * Not thread-safe for writing; concurrent readers of a quiescent dl_tri are
+ * fine. */
+#ifndef DL_DELAUNAY_H
+#define DL_DELAUNAY_H
+
+#include <stdint.h>
+
+#include "err.h"
+
+#define DL_VINF (-2)
+#define DL_DEAD (-1)
+
+extern const int DL_FACE[4][3];
+
+typedef struct dl_tri dl_tri;
+
+/* A new empty triangulation. [fails: oom] */
+dl_tri *dl_tri_new(dl_err *err);
+void dl_tri_free(dl_tri *t);
+
+/* Empties t and triangulates np points xyz[3*np] (copied; vertex v is
+ * xyz[3v..]). Inserts in BRIO order (random rounds, each in Hilbert order,
+ * the randomness seeded by seed). The points must be distinct and not all
+ * coplanar. [fails: oom|geom|range] */
+int dl_tri_build(dl_tri *t, const double *xyz, int32_t np, uint64_t seed,
+                 dl_err *err);
+
+/* Accessors. Pointers are borrowed and valid until the next modification. */
+int32_t dl_tri_npoints(const dl_tri *t);
+int32_t dl_tri_nslots(const dl_tri *t);      /* tet slots, live or dead */
+const int32_t *dl_tri_tets(const dl_tri *t); /* 4 * nslots entries */
+const int32_t *dl_tri_nbrs(const dl_tri *t); /* 4 * nslots entries */
+const double *dl_tri_xyz(const dl_tri *t);   /* 3 * npoints entries */
+int32_t dl_tri_vertex_tet(const dl_tri *t, int32_t v); /* a tet of v, or -1 */
+
+/* Tets incident to v, into out (capacity cap); returns their count, or
+ * -count if cap was too small (out then holds the first cap). Includes
+ * infinite tets. [fails: none] */
+int dl_tri_star(const dl_tri *t, int32_t v, int32_t *out, int cap);
+
+/* Moves vertex v to p: removal of v, then insertion at p, keeping the id.
+ * Returns DL_EGEOM (and changes nothing) when v's link is degenerate
+ * (coplanar), so v cannot be removed. [fails: oom|geom|range] */
+int dl_tri_move(dl_tri *t, int32_t v, const double p[3], dl_err *err);
+
+/* Transactions: between begin and commit/rollback every change is logged;
+ * rollback restores the exact previous state (same tet slots). The tets
+ * created and killed since begin can be listed (killed ones keep their
+ * vertices readable through dl_tri_killed_tet until commit/rollback). */
+void dl_tri_begin(dl_tri *t);
+void dl_tri_commit(dl_tri *t);
+void dl_tri_rollback(dl_tri *t);
+int32_t dl_tri_ncreated(const dl_tri *t);
+const int32_t *dl_tri_created(const dl_tri *t); /* live or since killed */
+int32_t dl_tri_nkilled(const dl_tri *t);
+/* Vertices of the k-th killed tet that existed before begin, or NULL if the
+ * k-th killed tet was created within the transaction. */
+const int32_t *dl_tri_killed_tet(const dl_tri *t, int32_t k);
+int32_t dl_tri_killed_slot(const dl_tri *t, int32_t k);
+
+/* Checks the invariants: neighbour symmetry, face agreement, positive
+ * orientation of finite tets, vertex-tet map; with full != 0 also local
+ * Delaunay of every interior face. The message names the first violation.
+ * [fails: internal] */
+int dl_tri_check(const dl_tri *t, int full, dl_err *err);
+
+#endif

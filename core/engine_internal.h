@@ -1,0 +1,62 @@
+/* engine_internal.h: state shared by the engine's phases (clean.c drives
+ * them: nn, pass, repair, peel). Not part of the public contract. */
+#ifndef DL_ENGINE_INTERNAL_H
+#define DL_ENGINE_INTERNAL_H
+
+#include <stdint.h>
+
+#include "clean.h"
+#include "space.h"
+
+typedef struct dl_engine {
+    const dl_options *opt;
+    int32_t n;
+    const double *orig;   /* 3n original positions (the caller's) */
+    double *cur;          /* 3n current positions */
+    double *nn;           /* n: N(p), nearest-neighbour distance, original */
+    double phi;           /* max impact */
+    int threads;
+    double t_start;       /* wall clock at the start, seconds */
+    dl_space sp;          /* the triangulation of cur */
+    int32_t repair_rounds, repair_moves;
+    dl_err *err;
+} dl_engine;
+
+/* Wall clock, seconds (monotonic). */
+double dl_engine_now(void);
+
+/* Position of vertex v of the space under the positions pos (3n):
+ * pos[orig(v)] plus v's periodic offset. */
+void dl_engine_vertex_pos(const dl_engine *e, const double *pos, int32_t v,
+                          double out[3]);
+
+/* N(p) for every original point, from the edges of e->sp (the nearest
+ * neighbour is always a Delaunay neighbour). [fails: none] */
+void dl_engine_nn(dl_engine *e);
+
+/* The paper's pass (Section 5): moves every point, colour class by colour
+ * class, to the candidate in its impact ball farthest from the forbidden
+ * tori of the triangles around it. Writes e->cur. [fails: oom] */
+int dl_pass_run(dl_engine *e);
+
+/* Repair: re-moves vertices of the worst tets, scoring each candidate by the
+ * exact Delaunay change it causes; accepts only improvements. Works on e->sp
+ * and keeps e->cur in step. [fails: oom|internal] */
+int dl_repair_run(dl_engine *e);
+
+/* Candidate offsets in the unit ball, shared by pass and repair: K points,
+ * the first being the origin, sorted by radius. */
+#define DL_NCAND 64
+void dl_candidates(double cand[DL_NCAND][3]);
+
+/* A deterministic rotation of the candidate set for point i (so candidate
+ * sets of neighbouring points are not aligned). */
+void dl_candidate_rotation(uint64_t seed, int32_t i, double rot[9]);
+
+/* Runs fn(ctx, i) for i in [0, n) on e->threads threads; the assignment of
+ * indices to threads does not affect results as long as fn(i) writes only
+ * what i owns. [fails: oom] */
+int dl_parallel_for(int threads, int32_t n, void (*fn)(void *, int32_t),
+                    void *ctx);
+
+#endif

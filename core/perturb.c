@@ -1,0 +1,348 @@
+/* perturb.c: the paper's pass (Section 5) and the neighbour graph it needs.
+ * For p, the forbidden regions are tubes around the circumcircles of the
+ * triangles qrs that could form a tetrahedron with p: the link triangles of
+ * p's star and the faces of the tets just outside it (a 2-3 flip brings
+ * those into the link when p moves). By the Torus Lemma a sliver pqrs has p
+ * close to the circle of qrs, so a p' outside every tube cannot close a
+ * sliver with those triangles. Following the proof of Sliver Theorem II, only
+ * triangles whose three vertices are already placed count: the tets whose
+ * last vertex is placed later are that vertex's concern. Points are placed
+ * colour class by colour class (no two points of a class within two edges of
+ * each other), so a class can be placed in parallel and the result does not
+ * depend on the thread count. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "engine_internal.h"
+
+/* Tube radius as a fraction of the circle's radius: a candidate closer than
+ * TAU * Y to the circle of qrs is forbidden. Measured (BENCHMARKS.md). */
+#define TAU 0.2
+#define MAX_STAR 512
+#define MAX_TRI 2048
+
+void dl_engine_vertex_pos(const dl_engine *e, const double *pos, int32_t v,
+                          double out[3])
+{
+    const dl_space *s = &e->sp;
+    int32_t o = s->orig[v];
+    for (int j = 0; j < 3; j++)
+        out[j] = pos[3 * (size_t)o + j] + s->off[3 * (size_t)v + j] * s->box[j];
+}
+
+void dl_engine_nn(dl_engine *e)
+{
+    const dl_tri *t = e->sp.tri;
+    const int32_t *tv = dl_tri_tets(t);
+    const double *x = dl_tri_xyz(t);
+    for (int32_t i = 0; i < e->n; i++)
+        e->nn[i] = INFINITY;
+    for (int32_t s = 0; s < dl_tri_nslots(t); s++) {
+        const int32_t *v = tv + 4 * (size_t)s;
+        if (v[0] == DL_DEAD)
+            continue;
+        for (int a = 0; a < 4; a++)
+            for (int b = a + 1; b < 4; b++) {
+                if (v[a] < 0 || v[b] < 0)
+                    continue;
+                const double *p = x + 3 * (size_t)v[a],
+                             *q = x + 3 * (size_t)v[b];
+                double d = sqrt((p[0] - q[0]) * (p[0] - q[0]) +
+                                (p[1] - q[1]) * (p[1] - q[1]) +
+                                (p[2] - q[2]) * (p[2] - q[2]));
+                int32_t i = e->sp.orig[v[a]], j = e->sp.orig[v[b]];
+                if (d < e->nn[i]) e->nn[i] = d;
+                if (d < e->nn[j]) e->nn[j] = d;
+            }
+    }
+}
+
+/* ---------- neighbour graph and colouring ---------- */
+
+typedef struct graph {
+    int32_t *start;  /* n+1 */
+    int32_t *adj;
+} graph;
+
+typedef struct graph_ctx {
+    const dl_engine *e;
+    graph *g;
+    int fill;        /* 0: count degrees, 1: write adjacency */
+} graph_ctx;
+
+/* Original-point neighbours of original p (through any of its copies'
+ * edges is not needed: p's own star already reaches every neighbour). */
+static int neighbours(const dl_engine *e, int32_t p, int32_t *out, int cap)
+{
+    int32_t star[MAX_STAR];
+    int ns = dl_tri_star(e->sp.tri, p, star, MAX_STAR);
+    if (ns < 0)
+        ns = MAX_STAR;
+    const int32_t *tv = dl_tri_tets(e->sp.tri);
+    int n = 0;
+    for (int k = 0; k < ns; k++)
+        for (int i = 0; i < 4; i++) {
+            int32_t v = tv[4 * (size_t)star[k] + i];
+            if (v < 0)
+                continue;
+            int32_t o = e->sp.orig[v];
+            int dup = o == p;
+            for (int j = 0; j < n && !dup; j++)
+                dup = out[j] == o;
+            if (!dup && n < cap)
+                out[n++] = o;
+        }
+    return n;
+}
+
+static void graph_task(void *arg, int32_t p)
+{
+    graph_ctx *c = arg;
+    int32_t buf[MAX_STAR];
+    int n = neighbours(c->e, p, buf, MAX_STAR);
+    if (!c->fill) {
+        c->g->start[p + 1] = n;
+        return;
+    }
+    memcpy(c->g->adj + c->g->start[p], buf, (size_t)n * sizeof *buf);
+}
+
+static int build_graph(const dl_engine *e, graph *g)
+{
+    g->start = calloc((size_t)e->n + 1, sizeof *g->start);
+    if (g->start == NULL)
+        return DL_ENOMEM;
+    graph_ctx c = {e, g, 0};
+    dl_parallel_for(e->threads, e->n, graph_task, &c);
+    for (int32_t i = 0; i < e->n; i++)
+        g->start[i + 1] += g->start[i];
+    g->adj = malloc((size_t)(g->start[e->n] + 1) * sizeof *g->adj);
+    if (g->adj == NULL)
+        return DL_ENOMEM;
+    c.fill = 1;
+    dl_parallel_for(e->threads, e->n, graph_task, &c);
+    return DL_OK;
+}
+
+/* Greedy colouring in index order of the graph "within two edges". */
+static int colour_points(const dl_engine *e, const graph *g, int32_t *col,
+                         int32_t *ncol)
+{
+    enum { MAXC = 4096 };
+    uint32_t *used = calloc(MAXC, sizeof *used);
+    if (used == NULL)
+        return DL_ENOMEM;
+    int32_t nc = 0;
+    for (int32_t p = 0; p < e->n; p++) {
+        uint32_t stamp = (uint32_t)p + 1;
+        for (int32_t a = g->start[p]; a < g->start[p + 1]; a++) {
+            int32_t q = g->adj[a];
+            if (q < p)
+                used[col[q]] = stamp;
+            for (int32_t b = g->start[q]; b < g->start[q + 1]; b++) {
+                int32_t r = g->adj[b];
+                if (r < p)
+                    used[col[r]] = stamp;
+            }
+        }
+        int32_t c = 0;
+        while (c < MAXC - 1 && used[c] == stamp)
+            c++;
+        col[p] = c;
+        if (c + 1 > nc)
+            nc = c + 1;
+    }
+    free(used);
+    *ncol = nc;
+    return DL_OK;
+}
+
+/* ---------- placing one point ---------- */
+
+typedef struct circle {
+    double c[3], n[3], r; /* centre, unit normal, radius */
+} circle;
+
+static int circumcircle(const double *a, const double *b, const double *c,
+                        circle *out)
+{
+    double u[3], v[3], w[3];
+    for (int j = 0; j < 3; j++) {
+        u[j] = a[j] - c[j];
+        v[j] = b[j] - c[j];
+    }
+    w[0] = u[1] * v[2] - u[2] * v[1];
+    w[1] = u[2] * v[0] - u[0] * v[2];
+    w[2] = u[0] * v[1] - u[1] * v[0];
+    double ww = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+    if (!(ww > 0))
+        return 0;
+    double uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+    double vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    double s[3];
+    for (int j = 0; j < 3; j++)
+        s[j] = uu * v[j] - vv * u[j];
+    double x[3] = {s[1] * w[2] - s[2] * w[1], s[2] * w[0] - s[0] * w[2],
+                   s[0] * w[1] - s[1] * w[0]};
+    double nw = sqrt(ww);
+    for (int j = 0; j < 3; j++) {
+        out->c[j] = c[j] + x[j] / (2 * ww);
+        out->n[j] = w[j] / nw;
+    }
+    out->r = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]) / (2 * ww);
+    return 1;
+}
+
+/* Distance from x to the circle, divided by its radius. */
+static double circle_clearance(const circle *k, const double *x)
+{
+    double d[3] = {x[0] - k->c[0], x[1] - k->c[1], x[2] - k->c[2]};
+    double h = d[0] * k->n[0] + d[1] * k->n[1] + d[2] * k->n[2];
+    double q[3] = {d[0] - h * k->n[0], d[1] - h * k->n[1],
+                   d[2] - h * k->n[2]};
+    double rr = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]) - k->r;
+    return sqrt(h * h + rr * rr) / k->r;
+}
+
+typedef struct pass_ctx {
+    dl_engine *e;
+    const int32_t *col;
+    const int32_t *members;
+    int32_t colour;
+    double cand[DL_NCAND][3];
+} pass_ctx;
+
+static int placed(const pass_ctx *c, int32_t v)
+{
+    return v >= 0 && c->col[c->e->sp.orig[v]] < c->colour;
+}
+
+static int add_triangle(const pass_ctx *c, int32_t p, int32_t a, int32_t b,
+                        int32_t d, const double *pp, double reach,
+                        circle *out)
+{
+    const dl_engine *e = c->e;
+    if (!placed(c, a) || !placed(c, b) || !placed(c, d))
+        return 0;
+    const int32_t *o = e->sp.orig;
+    if (o[a] == p || o[b] == p || o[d] == p)
+        return 0;
+    double A[3], B[3], D[3];
+    dl_engine_vertex_pos(e, e->cur, a, A);
+    dl_engine_vertex_pos(e, e->cur, b, B);
+    dl_engine_vertex_pos(e, e->cur, d, D);
+    if (!circumcircle(A, B, D, out))
+        return 0;
+    /* the tube can only matter when it reaches the impact ball */
+    return circle_clearance(out, pp) * out->r < TAU * out->r + reach;
+}
+
+/* The triangles around p whose tubes meet p's impact ball. */
+static int gather_tori(const pass_ctx *c, int32_t p, double reach,
+                       circle *tri)
+{
+    const dl_tri *t = c->e->sp.tri;
+    const int32_t *tv = dl_tri_tets(t), *nb = dl_tri_nbrs(t);
+    const double *pp = c->e->orig + 3 * (size_t)p;
+    int32_t star[MAX_STAR];
+    int ns = dl_tri_star(t, p, star, MAX_STAR), n = 0;
+    if (ns < 0)
+        ns = MAX_STAR;
+    for (int k = 0; k < ns && n + 4 <= MAX_TRI; k++) {
+        const int32_t *v = tv + 4 * (size_t)star[k];
+        int i = 0;
+        while (v[i] != p)
+            i++;
+        int32_t f0 = v[DL_FACE[i][0]], f1 = v[DL_FACE[i][1]],
+                f2 = v[DL_FACE[i][2]];
+        n += add_triangle(c, p, f0, f1, f2, pp, reach, &tri[n]);
+        int32_t x = tv[nb[4 * (size_t)star[k] + i]];
+        if (x < 0)
+            continue;
+        n += add_triangle(c, p, f0, f1, x, pp, reach, &tri[n]);
+        n += add_triangle(c, p, f1, f2, x, pp, reach, &tri[n]);
+        n += add_triangle(c, p, f2, f0, x, pp, reach, &tri[n]);
+    }
+    return n;
+}
+
+static void place_point(void *arg, int32_t k)
+{
+    pass_ctx *c = arg;
+    dl_engine *e = c->e;
+    int32_t p = c->members[k];
+    double reach = e->phi * e->nn[p];
+    circle tri[MAX_TRI];
+    int nt = gather_tori(c, p, reach, tri);
+    const double *pp = e->orig + 3 * (size_t)p;
+    double rot[9];
+    dl_candidate_rotation(e->opt->seed, p, rot);
+    double best = -1, bx[3] = {pp[0], pp[1], pp[2]};
+    for (int m = 0; m < DL_NCAND; m++) {
+        const double *u = c->cand[m];
+        double x[3];
+        for (int j = 0; j < 3; j++)
+            x[j] = pp[j] + reach * (rot[3 * j] * u[0] + rot[3 * j + 1] * u[1] +
+                                    rot[3 * j + 2] * u[2]);
+        double score = INFINITY;
+        for (int q = 0; q < nt && score > best; q++) {
+            double s = circle_clearance(&tri[q], x);
+            if (s < score)
+                score = s;
+        }
+        if (score > best) {
+            best = score;
+            memcpy(bx, x, sizeof bx);
+        }
+        if (m == 0 && best >= TAU)
+            break; /* p is clear of every tube: it stays */
+    }
+    memcpy(e->cur + 3 * (size_t)p, bx, sizeof bx);
+}
+
+int dl_pass_run(dl_engine *e)
+{
+    graph g = {NULL, NULL};
+    int32_t *col = malloc((size_t)e->n * sizeof *col);
+    int32_t *members = malloc((size_t)e->n * sizeof *members);
+    int32_t ncol = 0, *cstart = NULL;
+    int rc = DL_ENOMEM;
+    if (col == NULL || members == NULL || build_graph(e, &g) != DL_OK ||
+        colour_points(e, &g, col, &ncol) != DL_OK)
+        goto done;
+    cstart = calloc((size_t)ncol + 1, sizeof *cstart);
+    if (cstart == NULL)
+        goto done;
+    for (int32_t i = 0; i < e->n; i++)
+        cstart[col[i] + 1]++;
+    for (int32_t c = 0; c < ncol; c++)
+        cstart[c + 1] += cstart[c];
+    for (int32_t i = 0, *fill = cstart; i < e->n; i++)
+        members[fill[col[i]]++] = i;
+    /* the fill shifted every start by one class: shift back */
+    memmove(cstart + 1, cstart, (size_t)ncol * sizeof *cstart);
+    cstart[0] = 0;
+    pass_ctx c = {e, col, NULL, 0, {{0}}};
+    dl_candidates(c.cand);
+    for (int32_t k = 0; k < ncol; k++) {
+        c.members = members + cstart[k];
+        c.colour = k;
+        dl_parallel_for(e->threads, cstart[k + 1] - cstart[k], place_point,
+                        &c);
+        if (e->opt->progress &&
+            e->opt->progress(e->opt->progress_ctx, "pass",
+                             (double)(k + 1) / ncol)) {
+            rc = DL_ECANCEL;
+            goto done;
+        }
+    }
+    rc = DL_OK;
+done:
+    free(g.start);
+    free(g.adj);
+    free(col);
+    free(members);
+    free(cstart);
+    return rc;
+}

@@ -1,0 +1,279 @@
+/* repair.c: after the pass, re-move vertices of the worst tets.
+ * A candidate move of p is scored by the exact Delaunay change it causes: it
+ * is applied inside a transaction (remove p, re-insert at p', for p and its
+ * periodic copies), and the worst min dihedral over every tet it created is
+ * compared with the worst over every tet it destroyed, including the ones
+ * that filled the hole p left and those p' then conflicted with. Only moves
+ * that raise that local minimum are kept, so the global minimum never goes
+ * down. Candidates lie in the ball of radius phi N(p) around p's ORIGINAL
+ * position, so repeated moves never drift past the impact bound. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "engine_internal.h"
+#include "quality.h"
+
+#define REPAIR_CAND 24   /* candidates tried per vertex per attempt */
+
+typedef struct repair {
+    dl_engine *e;
+    double *q;       /* per tet slot: min dihedral of kept tets, else 90 */
+    int32_t qcap;
+    double cand[DL_NCAND][3];
+    int32_t round;
+} repair;
+
+typedef struct bad {
+    double q;
+    int32_t slot;
+    int32_t v[4];
+} bad;
+
+static double slot_quality(const dl_space *s, int32_t t)
+{
+    if (!dl_space_kept(s, t))
+        return 90.0;
+    const int32_t *v = dl_tri_tets(s->tri) + 4 * (size_t)t;
+    const double *x = dl_tri_xyz(s->tri);
+    return dl_tet_min_dihedral(x + 3 * (size_t)v[0], x + 3 * (size_t)v[1],
+                               x + 3 * (size_t)v[2], x + 3 * (size_t)v[3]);
+}
+
+static int grow_cache(repair *r)
+{
+    int32_t ns = dl_tri_nslots(r->e->sp.tri);
+    if (ns <= r->qcap)
+        return DL_OK;
+    int32_t cap = ns + ns / 2 + 16;
+    double *q = realloc(r->q, (size_t)cap * sizeof *q);
+    if (q == NULL)
+        return DL_ENOMEM;
+    r->q = q;
+    r->qcap = cap;
+    return DL_OK;
+}
+
+/* Worst quality among the tets the open transaction destroyed (only those
+ * that existed before it: their cached quality is valid) and among those it
+ * created and kept alive. */
+static void tx_score(const repair *r, double *old_min, double *new_min)
+{
+    const dl_space *s = &r->e->sp;
+    const dl_tri *t = s->tri;
+    const int32_t *tv = dl_tri_tets(t);
+    double lo = 90, hi = 90;
+    for (int32_t k = 0; k < dl_tri_nkilled(t); k++)
+        if (dl_tri_killed_tet(t, k) != NULL) {
+            double q = r->q[dl_tri_killed_slot(t, k)];
+            if (q < lo)
+                lo = q;
+        }
+    const int32_t *c = dl_tri_created(t);
+    for (int32_t k = 0; k < dl_tri_ncreated(t); k++)
+        if (tv[4 * (size_t)c[k]] != DL_DEAD) {
+            double q = slot_quality(s, c[k]);
+            if (q < hi)
+                hi = q;
+        }
+    *old_min = lo;
+    *new_min = hi;
+}
+
+/* Candidate j of point i in attempt round: around the ORIGINAL position. */
+static void candidate(const repair *r, int32_t i, int j, const double *rot,
+                      double x[3])
+{
+    const dl_engine *e = r->e;
+    const double *p = e->orig + 3 * (size_t)i, *u = r->cand[j];
+    double reach = e->phi * e->nn[i];
+    for (int a = 0; a < 3; a++)
+        x[a] = p[a] + reach * (rot[3 * a] * u[0] + rot[3 * a + 1] * u[1] +
+                               rot[3 * a + 2] * u[2]);
+}
+
+/* Applies the move of i to x in a transaction; returns its scores. */
+static int trial(repair *r, int32_t i, const double x[3], double *old_min,
+                 double *new_min)
+{
+    dl_space *s = &r->e->sp;
+    dl_tri_begin(s->tri);
+    int rc = dl_space_move(s, i, x, NULL);
+    if (rc != DL_OK) {
+        dl_tri_rollback(s->tri);
+        return rc;
+    }
+    if ((rc = grow_cache(r)) != DL_OK) {
+        dl_tri_rollback(s->tri);
+        return rc;
+    }
+    tx_score(r, old_min, new_min);
+    return DL_OK;
+}
+
+static void commit(repair *r, int32_t i, const double x[3])
+{
+    dl_tri *t = r->e->sp.tri;
+    const int32_t *c = dl_tri_created(t), *tv = dl_tri_tets(t);
+    for (int32_t k = 0; k < dl_tri_ncreated(t); k++)
+        if (tv[4 * (size_t)c[k]] != DL_DEAD)
+            r->q[c[k]] = slot_quality(&r->e->sp, c[k]);
+    dl_tri_commit(t);
+    memcpy(r->e->cur + 3 * (size_t)i, x, 3 * sizeof *x);
+    r->e->repair_moves++;
+}
+
+/* Tries the candidates of point i; keeps the best if it improves on what
+ * it destroys. Returns 1 when a move was made. */
+static int improve_point(repair *r, int32_t i, int *err)
+{
+    double rot[9], best = -1, bx[3] = {0, 0, 0};
+    dl_candidate_rotation(r->e->opt->seed + 7919u * (uint64_t)r->round, i,
+                          rot);
+    for (int j = 1; j < DL_NCAND; j += DL_NCAND / REPAIR_CAND) {
+        double x[3], lo, hi;
+        candidate(r, i, j, rot, x);
+        int rc = trial(r, i, x, &lo, &hi);
+        if (rc == DL_ENOMEM || rc == DL_EINTERNAL) {
+            *err = rc;
+            return 0;
+        }
+        if (rc != DL_OK)
+            continue;
+        dl_tri_rollback(r->e->sp.tri);
+        if (hi > lo + 1e-9 && hi > best) {
+            best = hi;
+            memcpy(bx, x, sizeof bx);
+        }
+    }
+    if (best < 0)
+        return 0;
+    double lo, hi;
+    int rc = trial(r, i, bx, &lo, &hi);
+    if (rc != DL_OK) {
+        *err = rc == DL_EGEOM ? DL_EINTERNAL : rc;
+        return 0;
+    }
+    commit(r, i, bx);
+    return 1;
+}
+
+static int cmp_bad(const void *a, const void *b)
+{
+    const bad *x = a, *y = b;
+    if (x->q != y->q)
+        return x->q < y->q ? -1 : 1;
+    return (x->slot > y->slot) - (x->slot < y->slot);
+}
+
+/* Kept tets below the threshold, worst first. */
+static int collect_bad(const repair *r, double thr, bad **out, int32_t *nb,
+                       double *gmin)
+{
+    const dl_tri *t = r->e->sp.tri;
+    int32_t ns = dl_tri_nslots(t), n = 0, cap = 1024;
+    bad *b = malloc((size_t)cap * sizeof *b);
+    if (b == NULL)
+        return DL_ENOMEM;
+    const int32_t *tv = dl_tri_tets(t);
+    *gmin = 90;
+    for (int32_t s = 0; s < ns; s++) {
+        if (tv[4 * (size_t)s] == DL_DEAD || r->q[s] >= thr) {
+            if (tv[4 * (size_t)s] != DL_DEAD && r->q[s] < *gmin)
+                *gmin = r->q[s];
+            continue;
+        }
+        if (r->q[s] < *gmin)
+            *gmin = r->q[s];
+        if (n == cap) {
+            cap *= 2;
+            bad *nb2 = realloc(b, (size_t)cap * sizeof *b);
+            if (nb2 == NULL) {
+                free(b);
+                return DL_ENOMEM;
+            }
+            b = nb2;
+        }
+        b[n].q = r->q[s];
+        b[n].slot = s;
+        memcpy(b[n].v, tv + 4 * (size_t)s, sizeof b[n].v);
+        n++;
+    }
+    qsort(b, (size_t)n, sizeof *b, cmp_bad);
+    *out = b;
+    *nb = n;
+    return DL_OK;
+}
+
+static int still_there(const repair *r, const bad *b)
+{
+    const int32_t *v = dl_tri_tets(r->e->sp.tri) + 4 * (size_t)b->slot;
+    return memcmp(v, b->v, sizeof b->v) == 0;
+}
+
+/* One round over the bad tets; returns the number of moves made. */
+static int run_round(repair *r, double thr, int32_t *moves, double *gmin)
+{
+    bad *b;
+    int32_t nb;
+    int rc = collect_bad(r, thr, &b, &nb, gmin), err = DL_OK;
+    if (rc != DL_OK)
+        return rc;
+    *moves = 0;
+    const dl_engine *e = r->e;
+    for (int32_t k = 0; k < nb && err == DL_OK; k++) {
+        if (!still_there(r, &b[k]) || r->q[b[k].slot] >= thr)
+            continue;
+        for (int j = 0; j < 4; j++) {
+            int32_t i = e->sp.orig[b[k].v[j]];
+            if (improve_point(r, i, &err)) {
+                (*moves)++;
+                break;
+            }
+            if (err != DL_OK)
+                break;
+        }
+        if (e->opt->time_limit > 0 &&
+            dl_engine_now() - e->t_start > e->opt->time_limit)
+            break;
+    }
+    free(b);
+    return err;
+}
+
+int dl_repair_run(dl_engine *e)
+{
+    repair r = {e, NULL, 0, {{0}}, 0};
+    dl_candidates(r.cand);
+    int rc = grow_cache(&r);
+    if (rc != DL_OK)
+        return rc;
+    for (int32_t s = 0; s < dl_tri_nslots(e->sp.tri); s++)
+        r.q[s] = slot_quality(&e->sp, s);
+    double target = e->opt->target_dihedral, gmin = 0, prev = -1;
+    for (r.round = 0; r.round < 1000; r.round++) {
+        /* without a target, aim a little above the current worst */
+        double thr = target > 0 ? target : (gmin > 0 ? gmin + 3.0 : 10.0);
+        int32_t moves = 0;
+        rc = run_round(&r, thr, &moves, &gmin);
+        e->repair_rounds++;
+        if (rc != DL_OK)
+            break;
+        if (e->opt->progress &&
+            e->opt->progress(e->opt->progress_ctx, "repair",
+                             target > 0 ? fmin(1.0, gmin / target) : 0.5)) {
+            rc = DL_ECANCEL;
+            break;
+        }
+        if (target > 0 && gmin >= target)
+            break;
+        if (moves == 0 || (target <= 0 && gmin <= prev))
+            break;
+        prev = gmin;
+        if (e->opt->time_limit > 0 &&
+            dl_engine_now() - e->t_start > e->opt->time_limit)
+            break;
+    }
+    free(r.q);
+    return rc;
+}

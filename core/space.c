@@ -1,0 +1,308 @@
+/* space.c: bounded and periodic point spaces; see space.h. */
+#include "space.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int oom(dl_err *err)
+{
+    return dl_err_set(err, DL_ENOMEM, "out of memory building the space");
+}
+
+void dl_space_free(dl_space *s)
+{
+    if (s == NULL)
+        return;
+    free(s->orig);
+    free(s->off);
+    free(s->cstart);
+    free(s->clist);
+    dl_tri_free(s->tri);
+    memset(s, 0, sizeof *s);
+}
+
+/* Mean spacing of n points in the box: the unit of the margin. */
+static double spacing(const dl_space *s)
+{
+    return cbrt(s->box[0] * s->box[1] * s->box[2] / (double)s->n);
+}
+
+/* Lays out originals then copies within the margin; fills xyz (3*nv). */
+static int make_copies(dl_space *s, const double *xyz, double **out)
+{
+    int64_t cap = s->n, nv = s->n;
+    double *p = malloc((size_t)cap * 3 * sizeof *p);
+    int32_t *orig = malloc((size_t)cap * sizeof *orig);
+    int8_t *off = calloc((size_t)cap * 3, 1);
+    int32_t *cstart = malloc(((size_t)s->n + 1) * sizeof *cstart);
+    if (!p || !orig || !off || !cstart)
+        goto fail;
+    memcpy(p, xyz, (size_t)s->n * 3 * sizeof *p);
+    for (int32_t i = 0; i < s->n; i++)
+        orig[i] = i;
+    for (int32_t i = 0; i < s->n && s->periodic; i++) {
+        cstart[i] = (int32_t)(nv - s->n);
+        const double *q = xyz + 3 * (size_t)i;
+        for (int o = 0; o < 27; o++) {
+            int d[3] = {o % 3 - 1, o / 3 % 3 - 1, o / 9 - 1};
+            if (d[0] == 0 && d[1] == 0 && d[2] == 0)
+                continue;
+            double c[3];
+            int inside = 1;
+            for (int j = 0; j < 3 && inside; j++) {
+                c[j] = q[j] + d[j] * s->box[j];
+                inside = c[j] >= -s->margin && c[j] < s->box[j] + s->margin;
+            }
+            if (!inside)
+                continue;
+            if (nv == cap) {
+                cap *= 2;
+                double *np_ = realloc(p, (size_t)cap * 3 * sizeof *p);
+                if (np_) p = np_;
+                int32_t *no = realloc(orig, (size_t)cap * sizeof *orig);
+                if (no) orig = no;
+                int8_t *nf = realloc(off, (size_t)cap * 3);
+                if (nf) off = nf;
+                if (!np_ || !no || !nf)
+                    goto fail;
+            }
+            memcpy(p + 3 * nv, c, sizeof c);
+            orig[nv] = i;
+            for (int j = 0; j < 3; j++)
+                off[3 * nv + j] = (int8_t)d[j];
+            nv++;
+        }
+    }
+    if (nv > INT32_MAX / 2)
+        goto fail;
+    cstart[s->n] = (int32_t)(nv - s->n);
+    if (!s->periodic)
+        memset(cstart, 0, ((size_t)s->n + 1) * sizeof *cstart);
+    s->nv = (int32_t)nv;
+    s->orig = orig;
+    s->off = off;
+    s->cstart = cstart;
+    *out = p;
+    return DL_OK;
+fail:
+    free(p);
+    free(orig);
+    free(off);
+    free(cstart);
+    return DL_ENOMEM;
+}
+
+static int index_copies(dl_space *s)
+{
+    int32_t nc = s->nv - s->n;
+    s->clist = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *s->clist);
+    if (s->clist == NULL)
+        return DL_ENOMEM;
+    /* copies were appended point by point, so they are already grouped */
+    for (int32_t k = 0; k < nc; k++)
+        s->clist[k] = s->n + k;
+    return DL_OK;
+}
+
+int dl_space_kept(const dl_space *s, int32_t t)
+{
+    const int32_t *v = dl_tri_tets(s->tri) + 4 * (size_t)t;
+    if (v[0] == DL_DEAD)
+        return 0;
+    for (int k = 0; k < 4; k++)
+        if (v[k] == DL_VINF)
+            return 0;
+    if (!s->periodic)
+        return 1;
+    return v[0] < s->n || v[1] < s->n || v[2] < s->n || v[3] < s->n;
+}
+
+int dl_space_canonical(const dl_space *s, int32_t t)
+{
+    if (!dl_space_kept(s, t))
+        return 0;
+    if (!s->periodic)
+        return 1;
+    const int32_t *v = dl_tri_tets(s->tri) + 4 * (size_t)t;
+    int best = 0;
+    for (int k = 1; k < 4; k++)
+        if (s->orig[v[k]] < s->orig[v[best]])
+            best = k;
+    return v[best] < s->n;
+}
+
+/* Circumcentre and squared radius in floating point (for the margin test,
+ * which has slack); returns 0 for a (numerically) flat tet. */
+static int circumball(const double *a, const double *b, const double *c,
+                      const double *d, double ctr[3], double *r2)
+{
+    double u[3], v[3], w[3];
+    for (int j = 0; j < 3; j++) {
+        u[j] = b[j] - a[j];
+        v[j] = c[j] - a[j];
+        w[j] = d[j] - a[j];
+    }
+    double uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+    double vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    double ww = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+    double vw[3] = {v[1] * w[2] - v[2] * w[1], v[2] * w[0] - v[0] * w[2],
+                    v[0] * w[1] - v[1] * w[0]};
+    double wu[3] = {w[1] * u[2] - w[2] * u[1], w[2] * u[0] - w[0] * u[2],
+                    w[0] * u[1] - w[1] * u[0]};
+    double uv[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                    u[0] * v[1] - u[1] * v[0]};
+    double det = 2 * (u[0] * vw[0] + u[1] * vw[1] + u[2] * vw[2]);
+    if (det == 0)
+        return 0;
+    double x[3];
+    for (int j = 0; j < 3; j++)
+        x[j] = (uu * vw[j] + vv * wu[j] + ww * uv[j]) / det;
+    for (int j = 0; j < 3; j++)
+        ctr[j] = a[j] + x[j];
+    *r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+    return 1;
+}
+
+/* 0: trusted; 1: margin too small (grow it); DL_EGEOM: too sparse. */
+static int check_margin(const dl_space *s, dl_err *err)
+{
+    const int32_t *tv = dl_tri_tets(s->tri);
+    const double *x = dl_tri_xyz(s->tri);
+    double minbox = fmin(s->box[0], fmin(s->box[1], s->box[2]));
+    int grow = 0;
+    for (int32_t t = 0; t < dl_tri_nslots(s->tri); t++) {
+        if (!dl_space_kept(s, t))
+            continue;
+        const int32_t *v = tv + 4 * (size_t)t;
+        double c[3], r2;
+        if (!circumball(x + 3 * v[0], x + 3 * v[1], x + 3 * v[2],
+                        x + 3 * v[3], c, &r2)) {
+            grow = 1;
+            continue;
+        }
+        double r = sqrt(r2) * (1 + 1e-9) + 1e-12 * minbox;
+        if (r >= minbox / 4)
+            return dl_err_set(err, DL_EGEOM, "periodic set too sparse: a "
+                              "Delaunay tetrahedron has circumradius %.3g, "
+                              "at least 1/4 of the box (%.3g); add points",
+                              r, minbox);
+        for (int j = 0; j < 3; j++)
+            if (c[j] - r < -s->margin || c[j] + r > s->box[j] + s->margin)
+                grow = 1;
+    }
+    return grow;
+}
+
+int dl_space_verify(const dl_space *s, dl_err *err)
+{
+    if (!s->periodic)
+        return DL_OK;
+    int rc = check_margin(s, err);
+    if (rc == 1)
+        return dl_err_set(err, DL_EGEOM, "periodic margin too small after "
+                          "moving points");
+    return rc;
+}
+
+static int build_once(dl_space *s, const double *xyz, dl_err *err)
+{
+    double *p = NULL;
+    if (make_copies(s, xyz, &p) != DL_OK || index_copies(s) != DL_OK) {
+        free(p);
+        return oom(err);
+    }
+    if (s->tri == NULL && (s->tri = dl_tri_new(err)) == NULL) {
+        free(p);
+        return DL_ENOMEM;
+    }
+    int rc = dl_tri_build(s->tri, p, s->nv, s->seed, err);
+    free(p);
+    return rc;
+}
+
+int dl_space_build(dl_space *s, const double *xyz, int32_t n, int periodic,
+                   const double box[3], uint64_t seed, dl_err *err)
+{
+    memset(s, 0, sizeof *s);
+    s->periodic = periodic;
+    s->n = n;
+    s->seed = seed;
+    for (int j = 0; j < 3; j++)
+        s->box[j] = periodic ? box[j] : 1.0;
+    double minbox = fmin(s->box[0], fmin(s->box[1], s->box[2]));
+    s->margin = periodic ? fmin(3.0 * spacing(s), minbox / 2) : 0;
+    for (;;) {
+        int rc = build_once(s, xyz, err);
+        if (rc != DL_OK || !periodic)
+            return rc;
+        rc = check_margin(s, err);
+        if (rc <= 0)
+            return rc;
+        if (s->margin >= minbox / 2)
+            return dl_err_set(err, DL_EGEOM, "periodic set too sparse for "
+                              "a triangulation of the torus");
+        dl_tri *keep = s->tri;
+        s->tri = NULL;
+        double m = fmin(s->margin * 1.5, minbox / 2);
+        dl_space_free(s);
+        s->tri = keep;
+        s->periodic = periodic;
+        s->n = n;
+        s->seed = seed;
+        for (int j = 0; j < 3; j++)
+            s->box[j] = box[j];
+        s->margin = m;
+    }
+}
+
+int dl_space_move(dl_space *s, int32_t i, const double p[3], dl_err *err)
+{
+    int rc = dl_tri_move(s->tri, i, p, err);
+    for (int32_t k = s->cstart[i]; rc == DL_OK && k < s->cstart[i + 1];
+         k++) {
+        int32_t v = s->clist[k];
+        double c[3];
+        for (int j = 0; j < 3; j++)
+            c[j] = p[j] + s->off[3 * (size_t)v + j] * s->box[j];
+        rc = dl_tri_move(s->tri, v, c, err);
+    }
+    return rc;
+}
+
+int dl_space_export(const dl_space *s, const uint8_t *skip, dl_mesh *out,
+                    dl_err *err)
+{
+    memset(out, 0, sizeof *out);
+    int32_t ns = dl_tri_nslots(s->tri), nt = 0;
+    for (int32_t t = 0; t < ns; t++)
+        if ((skip == NULL || !skip[t]) && dl_space_canonical(s, t))
+            nt++;
+    out->np = s->n;
+    out->nt = nt;
+    out->periodic = s->periodic;
+    memcpy(out->box, s->box, sizeof out->box);
+    out->xyz = malloc((size_t)s->n * 3 * sizeof *out->xyz);
+    out->tet = malloc((size_t)(nt > 0 ? nt : 1) * 4 * sizeof *out->tet);
+    if (s->periodic)
+        out->offset = malloc((size_t)(nt > 0 ? nt : 1) * 12);
+    if (!out->xyz || !out->tet || (s->periodic && !out->offset)) {
+        dl_mesh_free(out);
+        return oom(err);
+    }
+    memcpy(out->xyz, dl_tri_xyz(s->tri), (size_t)s->n * 3 * sizeof(double));
+    const int32_t *tv = dl_tri_tets(s->tri);
+    int32_t k = 0;
+    for (int32_t t = 0; t < ns; t++) {
+        if ((skip != NULL && skip[t]) || !dl_space_canonical(s, t))
+            continue;
+        for (int j = 0; j < 4; j++) {
+            int32_t v = tv[4 * (size_t)t + j];
+            out->tet[4 * (size_t)k + j] = s->orig[v];
+            for (int a = 0; s->periodic && a < 3; a++)
+                out->offset[12 * (size_t)k + 3 * j + a] = s->off[3 * v + a];
+        }
+        k++;
+    }
+    return DL_OK;
+}

@@ -1,0 +1,63 @@
+/* space.h: the triangulated point space the engine works in.
+ * Bounded: the points themselves. Periodic (S0 + Z^3 scaled by box): the
+ * points plus translated copies of those within a margin of the cell; a tet
+ * is "kept" when one of its vertices lies in the cell, and the triangulation
+ * is trusted only when every kept tet's circumball lies inside the covered
+ * region (cell grown by the margin), which makes every kept tet Delaunay for
+ * the infinite periodic set. Vertex v < n is original point v; copies follow,
+ * each with its original and its offset. Moving a point moves its copies. */
+#ifndef DL_SPACE_H
+#define DL_SPACE_H
+
+#include <stdint.h>
+
+#include "delaunay.h"
+#include "err.h"
+#include "mesh.h"
+
+typedef struct dl_space {
+    int periodic;
+    double box[3];
+    int32_t n;          /* original points */
+    int32_t nv;         /* vertices of tri: n + copies */
+    int32_t *orig;      /* nv: original of each vertex */
+    int8_t *off;        /* 3*nv: offset of each vertex (0 for originals) */
+    int32_t *cstart;    /* n+1: copies of point i are clist[cstart[i]..] */
+    int32_t *clist;
+    double margin;      /* periodic: width of the copied layer */
+    dl_tri *tri;
+    uint64_t seed;
+} dl_space;
+
+/* Builds the space for points xyz[3n] (validated by the caller). Periodic
+ * sets grow the margin until the triangulation is trusted; a set too sparse
+ * for a simplicial complex on the torus (a circumradius of a quarter of the
+ * smallest box side or more) fails with DL_EGEOM. [fails: oom|geom|range] */
+int dl_space_build(dl_space *s, const double *xyz, int32_t n, int periodic,
+                   const double box[3], uint64_t seed, dl_err *err);
+
+void dl_space_free(dl_space *s);
+
+/* Is tet slot t (live, finite) a kept tet? [fails: none] */
+int dl_space_kept(const dl_space *s, int32_t t);
+
+/* Is tet slot t the canonical copy of its periodic tet (kept, and its
+ * vertex of smallest original index has offset 0)? Bounded: every finite
+ * tet. [fails: none] */
+int dl_space_canonical(const dl_space *s, int32_t t);
+
+/* Moves point i (and its copies) to p. DL_EGEOM, with nothing changed
+ * beyond what a transaction can roll back, when a vertex cannot be moved.
+ * [fails: oom|geom] */
+int dl_space_move(dl_space *s, int32_t i, const double p[3], dl_err *err);
+
+/* Re-checks that the periodic triangulation is trusted (margin) and not too
+ * sparse. [fails: geom] */
+int dl_space_verify(const dl_space *s, dl_err *err);
+
+/* Exports the canonical tets (skipping slots with skip[t] != 0 when skip is
+ * non-NULL) with the current positions of the originals. [fails: oom] */
+int dl_space_export(const dl_space *s, const uint8_t *skip, dl_mesh *out,
+                    dl_err *err);
+
+#endif
