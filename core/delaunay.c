@@ -43,9 +43,11 @@ struct dl_tri {
     int32_t *bmark;         /* removal: per local face, outer nbr + 1 */
     int32_t bmark_cap;
     dl_tri *local;          /* scratch triangulation of a link */
-    /* transaction log */
+    /* transaction log; a savepoint holds the log's length at some moment */
     int in_tx;
-    int32_t tx_ns, tx_free;
+    struct savepoint {
+        int32_t created, killed, nlog, pid, ns, free_head;
+    } tx_begin, tx_mark;
     ivec tx_created, tx_killed, tx_kdata, tx_nlog, tx_pid;
     double *tx_pxyz;
     int32_t tx_pcap;
@@ -53,9 +55,9 @@ struct dl_tri {
 
 /* ---------- small helpers ---------- */
 
-static int ivec_push(ivec *v, int32_t x)
+static inline int ivec_push(ivec *v, int32_t x)
 {
-    if (v->n == v->cap) {
+    if (__builtin_expect(v->n == v->cap, 0)) {
         int32_t cap = v->cap ? 2 * v->cap : 64;
         int32_t *a = realloc(v->a, (size_t)cap * sizeof *a);
         if (a == NULL)
@@ -234,14 +236,24 @@ static int link2(dl_tri *t, int32_t a, int32_t b)
     return DL_OK;
 }
 
+static void save(const dl_tri *t, struct savepoint *sp)
+{
+    sp->created = t->tx_created.n;
+    sp->killed = t->tx_killed.n;
+    sp->nlog = t->tx_nlog.n;
+    sp->pid = t->tx_pid.n;
+    sp->ns = t->ns;
+    sp->free_head = t->free_head;
+}
+
 void dl_tri_begin(dl_tri *t)
 {
     t->in_tx = 1;
     t->tx_id++;
-    t->tx_ns = t->ns;
-    t->tx_free = t->free_head;
     t->tx_created.n = t->tx_killed.n = t->tx_kdata.n = 0;
     t->tx_nlog.n = t->tx_pid.n = 0;
+    save(t, &t->tx_begin);
+    t->tx_mark = t->tx_begin;
 }
 
 void dl_tri_commit(dl_tri *t)
@@ -260,38 +272,67 @@ static void set_vtet(dl_tri *t, int32_t s)
     }
 }
 
-void dl_tri_rollback(dl_tri *t)
+/* Undoes everything logged after sp. Killed tets come back with their old
+ * contents, neighbour writes are reverted newest first, created slots go
+ * back to the free list in reverse order (which restores it exactly), and
+ * vertices placed after sp are unplaced again. */
+static void rollback_to(dl_tri *t, const struct savepoint *sp)
 {
-    for (int32_t k = 0; k < t->tx_killed.n; k++) {
+    for (int32_t k = sp->killed; k < t->tx_killed.n; k++) {
         int32_t s = t->tx_killed.a[k];
         const int32_t *d = t->tx_kdata.a + 8 * (size_t)k;
         memcpy(t->tet + 4 * (size_t)s, d, 4 * sizeof *d);
         memcpy(t->nbr + 4 * (size_t)s, d + 4, 4 * sizeof *d);
     }
-    for (int32_t k = t->tx_nlog.n - 2; k >= 0; k -= 2)
+    for (int32_t k = t->tx_nlog.n - 2; k >= sp->nlog; k -= 2)
         t->nbr[t->tx_nlog.a[k]] = t->tx_nlog.a[k + 1];
-    for (int32_t k = t->tx_created.n - 1; k >= 0; k--) {
+    for (int32_t k = t->tx_created.n - 1; k >= sp->created; k--) {
         int32_t s = t->tx_created.a[k];
-        if (s < t->tx_ns)
+        if (s < sp->ns)
             free_push(t, s);
         else
             t->tet[4 * (size_t)s] = DL_DEAD;
     }
-    t->ns = t->tx_ns;
-    t->free_head = t->tx_free;
-    for (int32_t k = t->tx_pid.n - 1; k >= 0; k--)
-        memcpy(t->xyz + 3 * (size_t)t->tx_pid.a[k], t->tx_pxyz + 3 * k,
+    t->ns = sp->ns;
+    t->free_head = sp->free_head;
+    for (int32_t k = t->tx_pid.n - 1; k >= sp->pid; k--) {
+        int32_t v = t->tx_pid.a[k];
+        memcpy(t->xyz + 3 * (size_t)v, t->tx_pxyz + 3 * k,
                3 * sizeof(double));
-    /* Killed tets that pre-existed are live again: they cover every vertex
-     * whose star changed. */
-    for (int32_t k = 0; k < t->tx_killed.n; k++) {
-        int32_t s = t->tx_killed.a[k];
-        if (t->tet[4 * (size_t)s] != DL_DEAD)
-            set_vtet(t, s);
+        t->vtet[v] = -1;
     }
-    if (t->last >= t->ns || t->tet[4 * (size_t)t->last] == DL_DEAD)
-        t->last = t->tx_killed.n ? t->tx_killed.a[0] : -1;
+    for (int32_t k = sp->killed; k < t->tx_killed.n; k++)
+        if (t->tet[4 * (size_t)t->tx_killed.a[k]] != DL_DEAD)
+            set_vtet(t, t->tx_killed.a[k]); /* not if born after sp */
+    int32_t first_restored = t->tx_killed.n > sp->killed
+                                 ? t->tx_killed.a[sp->killed] : -1;
+    t->tx_created.n = sp->created;
+    t->tx_killed.n = sp->killed;
+    t->tx_kdata.n = 8 * sp->killed;
+    t->tx_nlog.n = sp->nlog;
+    t->tx_pid.n = sp->pid;
+    if (t->last < 0 || t->last >= t->ns ||
+        t->tet[4 * (size_t)t->last] == DL_DEAD)
+        t->last = first_restored;
+    for (int32_t s = 0; t->last < 0 && s < t->ns; s++)
+        if (t->tet[4 * (size_t)s] != DL_DEAD)
+            t->last = s; /* only when nothing was killed: rare */
+}
+
+void dl_tri_rollback(dl_tri *t)
+{
+    rollback_to(t, &t->tx_begin);
     t->in_tx = 0;
+}
+
+void dl_tri_mark(dl_tri *t)
+{
+    save(t, &t->tx_mark);
+}
+
+void dl_tri_rollback_to_mark(dl_tri *t)
+{
+    rollback_to(t, &t->tx_mark);
 }
 
 int32_t dl_tri_ncreated(const dl_tri *t) { return t->tx_created.n; }
@@ -632,44 +673,60 @@ int dl_tri_build(dl_tri *t, const double *xyz, int32_t np, uint64_t seed,
 
 /* ---------- stars and removal ---------- */
 
-int dl_tri_star(const dl_tri *t, int32_t v, int32_t *out, int cap)
+/* Flood over the faces that contain v, with visited slots in an
+ * open-addressing set of hs entries (this runs in the pass's threads, so it
+ * cannot use the per-slot marks). Returns -1 when the set is too small. */
+static int star_with(const dl_tri *t, int32_t v, int32_t *out, int cap,
+                     int32_t *set, int32_t *stack, uint32_t hs)
 {
-    /* Depth-first over tets containing v; visited ones are looked up in
-     * out itself, which stays short (a vertex has tens of tets). */
     int32_t s0 = t->vtet[v];
-    int n = 0, full = 0;
-    if (s0 < 0)
-        return 0;
-    int32_t stack[512];
-    int top = 0;
+    int n = 0, top = 0, nvisit = 1;
+    for (uint32_t i = 0; i < hs; i++)
+        set[i] = -1;
+    set[((uint32_t)s0 * 2654435761u) & (hs - 1)] = s0;
     stack[top++] = s0;
-    int32_t seen[1024];
-    int nseen = 0;
-    seen[nseen++] = s0;
     while (top > 0) {
         int32_t s = stack[--top];
         if (n < cap)
             out[n] = s;
-        else
-            full = 1;
         n++;
         const int32_t *tv = t->tet + 4 * (size_t)s;
         for (int i = 0; i < 4; i++) {
             if (tv[i] == v)
                 continue;
             int32_t m = t->nbr[4 * (size_t)s + i] >> 2;
-            int dup = 0;
-            for (int j = 0; j < nseen && !dup; j++)
-                dup = seen[j] == m;
-            if (dup)
+            uint32_t h = ((uint32_t)m * 2654435761u) & (hs - 1);
+            while (set[h] != -1 && set[h] != m)
+                h = (h + 1) & (hs - 1);
+            if (set[h] == m)
                 continue;
-            if (nseen == 1024 || top == 512)
-                return -(1 << 30); /* absurd star: refuse, don't truncate */
-            seen[nseen++] = m;
+            if (++nvisit > (int)(hs / 2))
+                return -1;
+            set[h] = m;
             stack[top++] = m;
         }
     }
-    return full ? -n : n;
+    return n;
+}
+
+int dl_tri_star(const dl_tri *t, int32_t v, int32_t *out, int cap)
+{
+    enum { HS = 512 };
+    if (t->vtet[v] < 0)
+        return 0;
+    int32_t set[HS], stack[HS / 2 + 4];
+    int n = star_with(t, v, out, cap, set, stack, HS);
+    for (uint32_t hs = 2 * HS; n < 0 && hs <= (1u << 26); hs *= 2) {
+        /* a huge star (a point at the centre of a sphere of points) */
+        int32_t *big = malloc((size_t)hs * 3 / 2 * sizeof *big + 16);
+        if (big == NULL)
+            return -(1 << 30);
+        n = star_with(t, v, out, cap, big, big + hs, hs);
+        free(big);
+    }
+    if (n < 0)
+        return -(1 << 30);
+    return n > cap ? -n : n;
 }
 
 static int collect_star(dl_tri *t, int32_t v)
@@ -740,29 +797,27 @@ static int face_is(const dl_tri *L, int32_t s, int i, const int32_t f[3])
     return 0;
 }
 
-/* Finds the local tet and face equal to the oriented local face f. */
-static int find_local_face(dl_tri *t, const int32_t f[3], int32_t *face)
+static uint32_t face_key(int32_t a, int32_t b, int32_t c)
 {
-    dl_tri *L = t->local;
-    int32_t anchor = f[0] >= 0 ? f[0] : f[1];
-    int32_t buf[512];
-    int n = dl_tri_star(L, anchor, buf, 512);
-    if (n < 0)
-        return DL_EINTERNAL;
-    for (int k = 0; k < n; k++)
-        for (int i = 0; i < 4; i++)
-            if (face_is(L, buf[k], i, f)) {
-                *face = 4 * buf[k] + i;
-                return DL_OK;
-            }
-    return DL_EINTERNAL;
+    if (a > b) { int32_t x = a; a = b; b = x; }
+    if (b > c) { int32_t x = b; b = c; c = x; }
+    if (a > b) { int32_t x = a; a = b; b = x; }
+    return (uint32_t)(a + 2) | (uint32_t)(b + 2) << 11 |
+           (uint32_t)(c + 2) << 22;
 }
 
 /* Marks the hole's boundary in the local triangulation and seeds the
- * flood fill with the local tets just inside it. */
+ * flood fill with the local tets just inside it: a local face is on the
+ * boundary when it is a star face opposite v with the same orientation
+ * (so the local tet behind it lies inside the hole). One hash of the star
+ * faces, one scan of the local tets. */
 static int mark_hole_boundary(dl_tri *t, int32_t v)
 {
+    enum { HCAP = 4096 };
     dl_tri *L = t->local;
+    int32_t nst = t->star.n;
+    if (nst > HCAP / 4)
+        return DL_EGEOM;
     if (L->ns > t->bmark_cap) {
         int32_t *b = realloc(t->bmark, (size_t)L->ns * 4 * sizeof *b);
         if (b == NULL)
@@ -771,29 +826,56 @@ static int mark_hole_boundary(dl_tri *t, int32_t v)
         t->bmark_cap = L->ns;
     }
     memset(t->bmark, 0, (size_t)L->ns * 4 * sizeof *t->bmark);
-    L->stamp += 2;
-    t->inset.n = 0;
-    for (int32_t k = 0; k < t->star.n; k++) {
-        int32_t s = t->star.a[k];
-        const int32_t *sv = t->tet + 4 * (size_t)s;
+    uint32_t hkey[HCAP];
+    int32_t hval[HCAP];
+    int32_t f[HCAP / 4][3];
+    uint32_t mask = 1;
+    while (mask < 4 * (uint32_t)nst)
+        mask <<= 1;
+    mask -= 1;
+    memset(hkey, 0, (mask + 1) * sizeof *hkey);
+    for (int32_t k = 0; k < nst; k++) {
+        const int32_t *sv = t->tet + 4 * (size_t)t->star.a[k];
         int i = 0;
         while (sv[i] != v)
             i++;
-        int32_t f[3], face;
         for (int j = 0; j < 3; j++)
-            f[j] = local_id(t, sv[DL_FACE[i][j]]);
-        int rc = find_local_face(t, f, &face);
-        if (rc != DL_OK)
-            return rc;
-        t->bmark[face] = t->nbr[4 * (size_t)s + i] + 1;
-        int32_t ls = face >> 2;
-        if (L->mark[ls] != L->stamp) {
-            L->mark[ls] = L->stamp;
-            if (ivec_push(&t->inset, ls) != DL_OK)
-                return DL_ENOMEM;
+            f[k][j] = local_id(t, sv[DL_FACE[i][j]]);
+        uint32_t key = face_key(f[k][0], f[k][1], f[k][2]);
+        uint32_t h = (key * 2654435761u >> 8) & mask;
+        while (hkey[h] != 0)
+            h = (h + 1) & mask;
+        hkey[h] = key;
+        hval[h] = k;
+    }
+    L->stamp += 2;
+    t->inset.n = 0;
+    int32_t found = 0;
+    for (int32_t ls = 0; ls < L->ns; ls++) {
+        const int32_t *lv = L->tet + 4 * (size_t)ls;
+        if (lv[0] == DL_DEAD)
+            continue;
+        for (int i = 0; i < 4; i++) {
+            uint32_t key = face_key(lv[DL_FACE[i][0]], lv[DL_FACE[i][1]],
+                                    lv[DL_FACE[i][2]]);
+            uint32_t h = (key * 2654435761u >> 8) & mask;
+            while (hkey[h] != 0 && hkey[h] != key)
+                h = (h + 1) & mask;
+            if (hkey[h] == 0 || !face_is(L, ls, i, f[hval[h]]))
+                continue;
+            int32_t k = hval[h], s = t->star.a[k], j = 0;
+            while (t->tet[4 * (size_t)s + j] != v)
+                j++;
+            t->bmark[4 * ls + i] = t->nbr[4 * (size_t)s + j] + 1;
+            found++;
+            if (L->mark[ls] != L->stamp) {
+                L->mark[ls] = L->stamp;
+                if (ivec_push(&t->inset, ls) != DL_OK)
+                    return DL_ENOMEM;
+            }
         }
     }
-    return DL_OK;
+    return found == nst ? DL_OK : DL_EINTERNAL;
 }
 
 static int flood_hole(dl_tri *t)
@@ -924,24 +1006,41 @@ static int log_point(dl_tri *t, int32_t v)
     return ivec_push(&t->tx_pid, v);
 }
 
-int dl_tri_move(dl_tri *t, int32_t v, const double p[3], dl_err *err)
+static int kernel_error(int rc, int32_t v, const char *what, dl_err *err)
 {
-    int32_t hint;
-    int rc = remove_vertex(t, v, &hint);
-    if (rc == DL_OK && (rc = log_point(t, v)) == DL_OK) {
-        memcpy(t->xyz + 3 * (size_t)v, p, 3 * sizeof(double));
-        rc = insert_vertex(t, v, hint);
-    }
     switch (rc) {
     case DL_OK: return DL_OK;
     case DL_ENOMEM: return oom(err);
     case DL_EGEOM:
-        return dl_err_set(err, rc, "vertex %d cannot be moved: degenerate "
-                          "link", (int)v);
+        return dl_err_set(err, rc, "vertex %d cannot be %s: degenerate "
+                          "configuration", (int)v, what);
     default:
-        return dl_err_set(err, rc, "internal error moving vertex %d",
-                          (int)v);
+        return dl_err_set(err, rc, "internal error: vertex %d could not be "
+                          "%s", (int)v, what);
     }
+}
+
+int dl_tri_remove(dl_tri *t, int32_t v, int32_t *hint, dl_err *err)
+{
+    return kernel_error(remove_vertex(t, v, hint), v, "removed", err);
+}
+
+int dl_tri_insert(dl_tri *t, int32_t v, const double p[3], int32_t hint,
+                  dl_err *err)
+{
+    int rc = log_point(t, v);
+    if (rc == DL_OK) {
+        memcpy(t->xyz + 3 * (size_t)v, p, 3 * sizeof(double));
+        rc = insert_vertex(t, v, hint);
+    }
+    return kernel_error(rc, v, "inserted", err);
+}
+
+int dl_tri_move(dl_tri *t, int32_t v, const double p[3], dl_err *err)
+{
+    int32_t hint;
+    int rc = dl_tri_remove(t, v, &hint, err);
+    return rc == DL_OK ? dl_tri_insert(t, v, p, hint, err) : rc;
 }
 
 /* ---------- checking ---------- */

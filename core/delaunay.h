@@ -57,6 +57,14 @@ int dl_tri_star(const dl_tri *t, int32_t v, int32_t *out, int cap);
  * (coplanar), so v cannot be removed. [fails: oom|geom|range] */
 int dl_tri_move(dl_tri *t, int32_t v, const double p[3], dl_err *err);
 
+/* The two halves of a move. dl_tri_remove takes v out (its id stays
+ * reserved) and gives a tet near where it was; dl_tri_insert puts a removed
+ * v back at p, walking from hint. Removal fails with DL_EGEOM, changing
+ * nothing, when v's link is degenerate. [fails: oom|geom|range] */
+int dl_tri_remove(dl_tri *t, int32_t v, int32_t *hint, dl_err *err);
+int dl_tri_insert(dl_tri *t, int32_t v, const double p[3], int32_t hint,
+                  dl_err *err);
+
 /* Transactions: between begin and commit/rollback every change is logged;
  * rollback restores the exact previous state (same tet slots). The tets
  * created and killed since begin can be listed (killed ones keep their
@@ -64,6 +72,11 @@ int dl_tri_move(dl_tri *t, int32_t v, const double p[3], dl_err *err);
 void dl_tri_begin(dl_tri *t);
 void dl_tri_commit(dl_tri *t);
 void dl_tri_rollback(dl_tri *t);
+/* One savepoint inside a transaction: dl_tri_rollback_to_mark undoes what
+ * came after the last dl_tri_mark (the repair removes a vertex once, then
+ * tries each candidate position from there). */
+void dl_tri_mark(dl_tri *t);
+void dl_tri_rollback_to_mark(dl_tri *t);
 int32_t dl_tri_ncreated(const dl_tri *t);
 const int32_t *dl_tri_created(const dl_tri *t); /* live or since killed */
 int32_t dl_tri_nkilled(const dl_tri *t);

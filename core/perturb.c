@@ -69,16 +69,28 @@ typedef struct graph_ctx {
     const dl_engine *e;
     graph *g;
     int fill;        /* 0: count degrees, 1: write adjacency */
+    int failed;      /* a star too large: set atomically by any thread */
 } graph_ctx;
 
-/* Original-point neighbours of original p (through any of its copies'
- * edges is not needed: p's own star already reaches every neighbour). */
+/* Original-point neighbours of original p (through p's own star, which
+ * already reaches every neighbour, copies included). Writes at most cap;
+ * returns the count, or -1 when out of memory. */
 static int neighbours(const dl_engine *e, int32_t p, int32_t *out, int cap)
 {
-    int32_t star[MAX_STAR];
+    int32_t buf[MAX_STAR], *star = buf;
     int ns = dl_tri_star(e->sp.tri, p, star, MAX_STAR);
-    if (ns < 0)
-        ns = MAX_STAR;
+    if (ns < 0 && ns != -(1 << 30)) {
+        /* rare: a star larger than the stack buffer */
+        star = malloc((size_t)-ns * sizeof *star);
+        if (star == NULL)
+            return -1;
+        ns = dl_tri_star(e->sp.tri, p, star, -ns);
+    }
+    if (ns < 0) {
+        if (star != buf)
+            free(star);
+        return -1;
+    }
     const int32_t *tv = dl_tri_tets(e->sp.tri);
     int n = 0;
     for (int k = 0; k < ns; k++)
@@ -90,17 +102,28 @@ static int neighbours(const dl_engine *e, int32_t p, int32_t *out, int cap)
             int dup = o == p;
             for (int j = 0; j < n && !dup; j++)
                 dup = out[j] == o;
-            if (!dup && n < cap)
-                out[n++] = o;
+            if (!dup) {
+                if (n == cap)
+                    n = -1 - cap; /* counted only */
+                if (n >= 0)
+                    out[n++] = o;
+            }
         }
+    if (star != buf)
+        free(star);
     return n;
 }
 
 static void graph_task(void *arg, int32_t p)
 {
     graph_ctx *c = arg;
-    int32_t buf[MAX_STAR];
-    int n = neighbours(c->e, p, buf, MAX_STAR);
+    enum { CAP = 4 * MAX_STAR };
+    int32_t buf[CAP];
+    int n = neighbours(c->e, p, buf, CAP);
+    if (n < 0) {
+        __atomic_store_n(&c->failed, 1, __ATOMIC_RELAXED);
+        n = 0;
+    }
     if (!c->fill) {
         c->g->start[p + 1] = n;
         return;
@@ -113,8 +136,10 @@ static int build_graph(const dl_engine *e, graph *g)
     g->start = calloc((size_t)e->n + 1, sizeof *g->start);
     if (g->start == NULL)
         return DL_ENOMEM;
-    graph_ctx c = {e, g, 0};
+    graph_ctx c = {e, g, 0, 0};
     dl_parallel_for(e->threads, e->n, graph_task, &c);
+    if (c.failed)
+        return DL_ENOMEM;
     for (int32_t i = 0; i < e->n; i++)
         g->start[i + 1] += g->start[i];
     g->adj = malloc((size_t)(g->start[e->n] + 1) * sizeof *g->adj);
@@ -122,7 +147,7 @@ static int build_graph(const dl_engine *e, graph *g)
         return DL_ENOMEM;
     c.fill = 1;
     dl_parallel_for(e->threads, e->n, graph_task, &c);
-    return DL_OK;
+    return c.failed ? DL_ENOMEM : DL_OK;
 }
 
 /* Greedy colouring in index order of the graph "within two edges". */
@@ -247,8 +272,8 @@ static int gather_tori(const pass_ctx *c, int32_t p, double reach,
     const double *pp = c->e->orig + 3 * (size_t)p;
     int32_t star[MAX_STAR];
     int ns = dl_tri_star(t, p, star, MAX_STAR), n = 0;
-    if (ns < 0)
-        ns = MAX_STAR;
+    if (ns < 0) /* too large: the first MAX_STAR tets are enough to aim */
+        ns = ns == -(1 << 30) ? 0 : MAX_STAR;
     for (int k = 0; k < ns && n + 4 <= MAX_TRI; k++) {
         const int32_t *v = tv + 4 * (size_t)star[k];
         int i = 0;

@@ -22,6 +22,7 @@ typedef struct repair {
     int32_t qcap;
     double cand[DL_NCAND][3];
     int32_t round;
+    uint8_t *hullv;  /* bounded sets: hull vertices at the start */
 } repair;
 
 typedef struct bad {
@@ -30,14 +31,59 @@ typedef struct bad {
     int32_t v[4];
 } bad;
 
-static double slot_quality(const dl_space *s, int32_t t)
+/* Tets at the convex hull of a bounded set are left to peeling: a flat tet
+ * whose four vertices lie on a nearly planar patch of the hull cannot be
+ * fixed by moves of phi N(p), and trying only wastes the time limit. Such a
+ * tet has a hull face, or four hull vertices (it sits under a hull wedge).
+ * Hull vertices are those of the hull when the repair starts: moves are too
+ * small to change that much, and the flag only steers effort. */
+static int on_hull(const repair *r, int32_t t)
 {
-    if (!dl_space_kept(s, t))
+    const dl_tri *tri = r->e->sp.tri;
+    const int32_t *tv = dl_tri_tets(tri), *nb = dl_tri_nbrs(tri);
+    for (int i = 0; i < 4; i++) {
+        const int32_t *m = tv + (nb[4 * (size_t)t + i] & ~3);
+        if (m[0] == DL_VINF || m[1] == DL_VINF || m[2] == DL_VINF ||
+            m[3] == DL_VINF)
+            return 1;
+    }
+    for (int i = 0; i < 4; i++)
+        if (!r->hullv[tv[4 * (size_t)t + i]])
+            return 0;
+    return 1;
+}
+
+static double slot_quality(const repair *r, int32_t t)
+{
+    const dl_space *s = &r->e->sp;
+    if (!dl_space_kept(s, t) || (r->hullv != NULL && on_hull(r, t)))
         return 90.0;
     const int32_t *v = dl_tri_tets(s->tri) + 4 * (size_t)t;
     const double *x = dl_tri_xyz(s->tri);
     return dl_tet_min_dihedral(x + 3 * (size_t)v[0], x + 3 * (size_t)v[1],
                                x + 3 * (size_t)v[2], x + 3 * (size_t)v[3]);
+}
+
+static int mark_hull_vertices(repair *r)
+{
+    const dl_tri *t = r->e->sp.tri;
+    if (r->e->sp.periodic)
+        return DL_OK;
+    r->hullv = calloc((size_t)dl_tri_npoints(t) + 1, 1);
+    if (r->hullv == NULL)
+        return DL_ENOMEM;
+    const int32_t *tv = dl_tri_tets(t);
+    for (int32_t s = 0; s < dl_tri_nslots(t); s++) {
+        const int32_t *v = tv + 4 * (size_t)s;
+        if (v[0] == DL_DEAD)
+            continue;
+        if (v[0] == DL_VINF || v[1] == DL_VINF || v[2] == DL_VINF ||
+            v[3] == DL_VINF)
+            for (int i = 0; i < 4; i++)
+                if (v[i] >= 0)
+                    r->hullv[v[i]] = 1;
+    }
+    return DL_OK;
 }
 
 static int grow_cache(repair *r)
@@ -72,7 +118,7 @@ static void tx_score(const repair *r, double *old_min, double *new_min)
     const int32_t *c = dl_tri_created(t);
     for (int32_t k = 0; k < dl_tri_ncreated(t); k++)
         if (tv[4 * (size_t)c[k]] != DL_DEAD) {
-            double q = slot_quality(s, c[k]);
+            double q = slot_quality(r, c[k]);
             if (q < hi)
                 hi = q;
         }
@@ -92,65 +138,64 @@ static void candidate(const repair *r, int32_t i, int j, const double *rot,
                                rot[3 * a + 2] * u[2]);
 }
 
-/* Applies the move of i to x in a transaction; returns its scores. */
-static int trial(repair *r, int32_t i, const double x[3], double *old_min,
-                 double *new_min)
-{
-    dl_space *s = &r->e->sp;
-    dl_tri_begin(s->tri);
-    int rc = dl_space_move(s, i, x, NULL);
-    if (rc != DL_OK) {
-        dl_tri_rollback(s->tri);
-        return rc;
-    }
-    if ((rc = grow_cache(r)) != DL_OK) {
-        dl_tri_rollback(s->tri);
-        return rc;
-    }
-    tx_score(r, old_min, new_min);
-    return DL_OK;
-}
-
 static void commit(repair *r, int32_t i, const double x[3])
 {
     dl_tri *t = r->e->sp.tri;
     const int32_t *c = dl_tri_created(t), *tv = dl_tri_tets(t);
     for (int32_t k = 0; k < dl_tri_ncreated(t); k++)
         if (tv[4 * (size_t)c[k]] != DL_DEAD)
-            r->q[c[k]] = slot_quality(&r->e->sp, c[k]);
+            r->q[c[k]] = slot_quality(r, c[k]);
     dl_tri_commit(t);
     memcpy(r->e->cur + 3 * (size_t)i, x, 3 * sizeof *x);
     r->e->repair_moves++;
 }
 
-/* Tries the candidates of point i; keeps the best if it improves on what
- * it destroys. Returns 1 when a move was made. */
+/* Tries the candidates of point i: removes it (and its copies) once, then
+ * inserts it at each candidate from that savepoint. Keeps the best if it
+ * improves on what it destroys. Returns 1 when a move was made. */
 static int improve_point(repair *r, int32_t i, int *err)
 {
-    double rot[9], best = -1, bx[3] = {0, 0, 0};
+    dl_space *s = &r->e->sp;
+    int32_t hints[DL_MAX_COPIES];
+    double rot[9], best = -1, bx[3] = {0, 0, 0}, lo, hi;
     dl_candidate_rotation(r->e->opt->seed + 7919u * (uint64_t)r->round, i,
                           rot);
+    dl_tri_begin(s->tri);
+    int rc = dl_space_remove(s, i, hints, NULL);
+    if (rc != DL_OK) {
+        dl_tri_rollback(s->tri);
+        if (rc == DL_ENOMEM || rc == DL_EINTERNAL)
+            *err = rc;
+        return 0;
+    }
+    dl_tri_mark(s->tri);
     for (int j = 1; j < DL_NCAND; j += DL_NCAND / REPAIR_CAND) {
-        double x[3], lo, hi;
+        double x[3];
         candidate(r, i, j, rot, x);
-        int rc = trial(r, i, x, &lo, &hi);
+        rc = dl_space_insert(s, i, x, hints, NULL);
+        if (rc == DL_OK && (rc = grow_cache(r)) == DL_OK) {
+            tx_score(r, &lo, &hi);
+            if (hi > lo + 1e-9 && hi > best) {
+                best = hi;
+                memcpy(bx, x, sizeof bx);
+            }
+        }
+        dl_tri_rollback_to_mark(s->tri);
         if (rc == DL_ENOMEM || rc == DL_EINTERNAL) {
+            dl_tri_rollback(s->tri);
             *err = rc;
             return 0;
         }
-        if (rc != DL_OK)
-            continue;
-        dl_tri_rollback(r->e->sp.tri);
-        if (hi > lo + 1e-9 && hi > best) {
-            best = hi;
-            memcpy(bx, x, sizeof bx);
-        }
     }
-    if (best < 0)
+    if (best < 0) {
+        dl_tri_rollback(s->tri);
         return 0;
-    double lo, hi;
-    int rc = trial(r, i, bx, &lo, &hi);
+    }
+    rc = dl_space_insert(s, i, bx, hints, NULL);
+    if (rc == DL_OK)
+        rc = grow_cache(r);
     if (rc != DL_OK) {
+        dl_tri_rollback(s->tri);
         *err = rc == DL_EGEOM ? DL_EINTERNAL : rc;
         return 0;
     }
@@ -243,13 +288,15 @@ static int run_round(repair *r, double thr, int32_t *moves, double *gmin)
 
 int dl_repair_run(dl_engine *e)
 {
-    repair r = {e, NULL, 0, {{0}}, 0};
+    repair r = {e, NULL, 0, {{0}}, 0, NULL};
     dl_candidates(r.cand);
     int rc = grow_cache(&r);
+    if (rc == DL_OK)
+        rc = mark_hull_vertices(&r);
     if (rc != DL_OK)
         return rc;
     for (int32_t s = 0; s < dl_tri_nslots(e->sp.tri); s++)
-        r.q[s] = slot_quality(&e->sp, s);
+        r.q[s] = slot_quality(&r, s);
     double target = e->opt->target_dihedral, gmin = 0, prev = -1;
     for (r.round = 0; r.round < 1000; r.round++) {
         /* without a target, aim a little above the current worst */
@@ -275,5 +322,6 @@ int dl_repair_run(dl_engine *e)
             break;
     }
     free(r.q);
+    free(r.hullv);
     return rc;
 }

@@ -256,18 +256,36 @@ int dl_space_build(dl_space *s, const double *xyz, int32_t n, int periodic,
     }
 }
 
-int dl_space_move(dl_space *s, int32_t i, const double p[3], dl_err *err)
+int dl_space_remove(dl_space *s, int32_t i, int32_t hints[DL_MAX_COPIES],
+                    dl_err *err)
 {
-    int rc = dl_tri_move(s->tri, i, p, err);
+    int rc = dl_tri_remove(s->tri, i, &hints[0], err);
+    for (int32_t k = s->cstart[i]; rc == DL_OK && k < s->cstart[i + 1]; k++)
+        rc = dl_tri_remove(s->tri, s->clist[k], &hints[1 + k - s->cstart[i]],
+                           err);
+    return rc;
+}
+
+int dl_space_insert(dl_space *s, int32_t i, const double p[3],
+                    const int32_t hints[DL_MAX_COPIES], dl_err *err)
+{
+    int rc = dl_tri_insert(s->tri, i, p, hints[0], err);
     for (int32_t k = s->cstart[i]; rc == DL_OK && k < s->cstart[i + 1];
          k++) {
         int32_t v = s->clist[k];
         double c[3];
         for (int j = 0; j < 3; j++)
             c[j] = p[j] + s->off[3 * (size_t)v + j] * s->box[j];
-        rc = dl_tri_move(s->tri, v, c, err);
+        rc = dl_tri_insert(s->tri, v, c, hints[1 + k - s->cstart[i]], err);
     }
     return rc;
+}
+
+int dl_space_move(dl_space *s, int32_t i, const double p[3], dl_err *err)
+{
+    int32_t hints[DL_MAX_COPIES];
+    int rc = dl_space_remove(s, i, hints, err);
+    return rc == DL_OK ? dl_space_insert(s, i, p, hints, err) : rc;
 }
 
 int dl_space_export(const dl_space *s, const uint8_t *skip, dl_mesh *out,

@@ -46,6 +46,17 @@ int dl_space_kept(const dl_space *s, int32_t t);
  * tet. [fails: none] */
 int dl_space_canonical(const dl_space *s, int32_t t);
 
+/* A point has at most 7 copies (a corner of the cell), plus itself. */
+#define DL_MAX_COPIES 8
+
+/* The halves of a move, for trying several positions after one removal:
+ * remove point i and its copies (hints receive tets near each), then insert
+ * them at p (copies at p plus their offsets). [fails: oom|geom] */
+int dl_space_remove(dl_space *s, int32_t i, int32_t hints[DL_MAX_COPIES],
+                    dl_err *err);
+int dl_space_insert(dl_space *s, int32_t i, const double p[3],
+                    const int32_t hints[DL_MAX_COPIES], dl_err *err);
+
 /* Moves point i (and its copies) to p. DL_EGEOM, with nothing changed
  * beyond what a transaction can roll back, when a vertex cannot be moved.
  * [fails: oom|geom] */
