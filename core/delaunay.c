@@ -711,12 +711,16 @@ static int star_with(const dl_tri *t, int32_t v, int32_t *out, int cap,
 
 int dl_tri_star(const dl_tri *t, int32_t v, int32_t *out, int cap)
 {
-    enum { HS = 512 };
+    /* a typical star has 20-40 tets: start small, the set is cleared on
+     * every call and that clearing is the cost */
+    enum { HS = 128, HS2 = 1024 };
     if (t->vtet[v] < 0)
         return 0;
-    int32_t set[HS], stack[HS / 2 + 4];
+    int32_t set[HS2], stack[HS2 / 2 + 4];
     int n = star_with(t, v, out, cap, set, stack, HS);
-    for (uint32_t hs = 2 * HS; n < 0 && hs <= (1u << 26); hs *= 2) {
+    if (n < 0)
+        n = star_with(t, v, out, cap, set, stack, HS2);
+    for (uint32_t hs = 2 * HS2; n < 0 && hs <= (1u << 26); hs *= 2) {
         /* a huge star (a point at the centre of a sphere of points) */
         int32_t *big = malloc((size_t)hs * 3 / 2 * sizeof *big + 16);
         if (big == NULL)

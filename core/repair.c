@@ -152,8 +152,9 @@ static void commit(repair *r, int32_t i, const double x[3])
 
 /* Tries the candidates of point i: removes it (and its copies) once, then
  * inserts it at each candidate from that savepoint. Keeps the best if it
- * improves on what it destroys. Returns 1 when a move was made. */
-static int improve_point(repair *r, int32_t i, int *err)
+ * improves on what it destroys, stopping early at one that reaches thr.
+ * Returns 1 when a move was made. */
+static int improve_point(repair *r, int32_t i, double thr, int *err)
 {
     dl_space *s = &r->e->sp;
     int32_t hints[DL_MAX_COPIES];
@@ -181,6 +182,8 @@ static int improve_point(repair *r, int32_t i, int *err)
             }
         }
         dl_tri_rollback_to_mark(s->tri);
+        if (best >= thr)
+            break; /* good enough: the round's aim is met around i */
         if (rc == DL_ENOMEM || rc == DL_EINTERNAL) {
             dl_tri_rollback(s->tri);
             *err = rc;
@@ -256,6 +259,23 @@ static int still_there(const repair *r, const bad *b)
     return memcmp(v, b->v, sizeof b->v) == 0;
 }
 
+static double current_min(const repair *r)
+{
+    const dl_tri *t = r->e->sp.tri;
+    const int32_t *tv = dl_tri_tets(t);
+    double m = 90;
+    for (int32_t s = 0; s < dl_tri_nslots(t); s++)
+        if (tv[4 * (size_t)s] != DL_DEAD && r->q[s] < m)
+            m = r->q[s];
+    return m;
+}
+
+static int time_is_up(const dl_engine *e)
+{
+    return e->opt->time_limit > 0 &&
+           dl_engine_now() - e->t_start > e->opt->time_limit;
+}
+
 /* One round over the bad tets; returns the number of moves made. */
 static int run_round(repair *r, double thr, int32_t *moves, double *gmin)
 {
@@ -271,21 +291,22 @@ static int run_round(repair *r, double thr, int32_t *moves, double *gmin)
             continue;
         for (int j = 0; j < 4; j++) {
             int32_t i = e->sp.orig[b[k].v[j]];
-            if (improve_point(r, i, &err)) {
+            if (improve_point(r, i, thr, &err)) {
                 (*moves)++;
                 break;
             }
             if (err != DL_OK)
                 break;
         }
-        if (e->opt->time_limit > 0 &&
-            dl_engine_now() - e->t_start > e->opt->time_limit)
+        if (time_is_up(e))
             break;
     }
     free(b);
     return err;
 }
 
+/* Rounds over the tets below a threshold: the target, or without one a
+ * little above the current worst, raised while the worst keeps rising. */
 int dl_repair_run(dl_engine *e)
 {
     repair r = {e, NULL, 0, {{0}}, 0, NULL};
@@ -293,33 +314,30 @@ int dl_repair_run(dl_engine *e)
     int rc = grow_cache(&r);
     if (rc == DL_OK)
         rc = mark_hull_vertices(&r);
-    if (rc != DL_OK)
-        return rc;
-    for (int32_t s = 0; s < dl_tri_nslots(e->sp.tri); s++)
+    for (int32_t s = 0; rc == DL_OK && s < dl_tri_nslots(e->sp.tri); s++)
         r.q[s] = slot_quality(&r, s);
-    double target = e->opt->target_dihedral, gmin = 0, prev = -1;
-    for (r.round = 0; r.round < 1000; r.round++) {
-        /* without a target, aim a little above the current worst */
-        double thr = target > 0 ? target : (gmin > 0 ? gmin + 3.0 : 10.0);
+    double target = e->opt->target_dihedral;
+    int stalled = 0; /* rounds in a row that did not raise the worst tet */
+    for (r.round = 0; rc == DL_OK && r.round < 1000; r.round++) {
+        double gmin = current_min(&r), after;
+        if (target > 0 && gmin >= target)
+            break;
+        double thr = target > 0 ? target : gmin + 2.0;
         int32_t moves = 0;
-        rc = run_round(&r, thr, &moves, &gmin);
+        rc = run_round(&r, thr, &moves, &after);
         e->repair_rounds++;
         if (rc != DL_OK)
             break;
+        after = current_min(&r);
         if (e->opt->progress &&
             e->opt->progress(e->opt->progress_ctx, "repair",
-                             target > 0 ? fmin(1.0, gmin / target) : 0.5)) {
+                             target > 0 ? fmin(1.0, after / target) : 0.5))
             rc = DL_ECANCEL;
+        else if (moves == 0 || time_is_up(e))
             break;
-        }
-        if (target > 0 && gmin >= target)
-            break;
-        if (moves == 0 || (target <= 0 && gmin <= prev))
-            break;
-        prev = gmin;
-        if (e->opt->time_limit > 0 &&
-            dl_engine_now() - e->t_start > e->opt->time_limit)
-            break;
+        stalled = after > gmin ? 0 : stalled + 1;
+        if (stalled == 3)
+            break; /* each round rotates the candidates: give it a few */
     }
     free(r.q);
     free(r.hullv);

@@ -1,0 +1,262 @@
+/* quality.c: shape measures of tetrahedra and meshes (quality.h).
+ * Dihedral angles come from the four outward face normals: the angle at an
+ * edge is pi minus the angle between the normals of its two faces. With unit
+ * normals n_i, n_j that angle theta satisfies |n_i + n_j| = 2 sin(theta/2)
+ * and |n_i - n_j| = 2 cos(theta/2); these stay accurate for theta near 0 and
+ * near 180 degrees, where acos of a dot product loses half the digits. */
+#include "quality.h"
+
+#include <float.h>
+#include <math.h>
+#include <string.h>
+
+#define RAD2DEG (180.0 / 3.14159265358979323846)
+
+/* Edge vectors of tet abcd from a, scaled by an exact power of two (2^-ex)
+ * when their magnitude is extreme, so that the degree-4 products below
+ * neither overflow nor underflow. Returns 0 when all four points coincide. */
+static int edge_vectors(const double *a, const double *b, const double *c,
+                        const double *d, double e[3][3], int *ex)
+{
+    const double *p[3] = { b, c, d };
+    double m = 0.0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            e[i][j] = p[i][j] - a[j];
+            if (fabs(e[i][j]) > m)
+                m = fabs(e[i][j]);
+        }
+    *ex = 0;
+    if (!(m > 0.0))
+        return 0;
+    if (m < 0x1p-200 || m > 0x1p200) {
+        frexp(m, ex);
+        double f = ldexp(1.0, -*ex);
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++)
+                e[i][j] *= f;
+    }
+    return 1;
+}
+
+static void cross3(const double *u, const double *v, double *r)
+{
+    r[0] = u[1] * v[2] - u[2] * v[1];
+    r[1] = u[2] * v[0] - u[0] * v[2];
+    r[2] = u[0] * v[1] - u[1] * v[0];
+}
+
+static double dot3(const double *u, const double *v)
+{
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+}
+
+/* The shape of one tet, shared by dl_tet_quality and dl_tet_min_dihedral so
+ * that both report the same min dihedral bit for bit. */
+typedef struct shape {
+    double e[3][3];  /* edge vectors b-a, c-a, d-a (scaled by 2^-ex) */
+    int ex;
+    double nrm[4][3];/* area vectors of the faces opposite a, b, c, d */
+    double unit[4][3];
+    double det;      /* (b-a) . ((c-a) x (d-a)) = 6 V, scaled */
+} shape;
+
+/* Fills s; returns 0 when the tet is flat: coincident points, a face of
+ * zero area, or a determinant whose sign rounding cannot decide (below the
+ * forward error bound of orient3d, (7 + 56 eps) eps times its permanent,
+ * Shewchuk 1997), in which case the angles are meaningless noise. */
+static int shape_init(const double *a, const double *b, const double *c,
+                      const double *d, shape *s)
+{
+    if (!edge_vectors(a, b, c, d, s->e, &s->ex))
+        return 0;
+    double (*e)[3] = s->e;
+    double bc[3], bd[3];
+    for (int j = 0; j < 3; j++) {
+        bc[j] = e[1][j] - e[0][j];
+        bd[j] = e[2][j] - e[0][j];
+    }
+    /* For det > 0 these point outward: vertex a lies on the negative side
+     * of (c-b)x(d-b), b on the positive side of (c-a)x(d-a), and so on. */
+    cross3(bc, bd, s->nrm[0]);
+    cross3(e[2], e[1], s->nrm[1]);
+    cross3(e[0], e[2], s->nrm[2]);
+    cross3(e[1], e[0], s->nrm[3]);
+    s->det = -dot3(e[0], s->nrm[1]);
+    double perm = fabs(e[0][0]) * (fabs(e[1][1] * e[2][2])
+                                   + fabs(e[1][2] * e[2][1]))
+                + fabs(e[0][1]) * (fabs(e[1][2] * e[2][0])
+                                   + fabs(e[1][0] * e[2][2]))
+                + fabs(e[0][2]) * (fabs(e[1][0] * e[2][1])
+                                   + fabs(e[1][1] * e[2][0]));
+    if (!(fabs(s->det) > 8.0 * DBL_EPSILON * perm))
+        return 0;
+    for (int i = 0; i < 4; i++) {
+        double n2 = dot3(s->nrm[i], s->nrm[i]);
+        if (!(n2 > 0.0))
+            return 0;
+        double inv = 1.0 / sqrt(n2);
+        for (int j = 0; j < 3; j++)
+            s->unit[i][j] = s->nrm[i][j] * inv;
+    }
+    return 1;
+}
+
+/* The six pairs of faces; pair k meets at one edge. */
+static const int face_pair[6][2] = {
+    {0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}
+};
+
+/* Squared half-length of n_i + sign * n_j over the six face pairs: the
+ * smallest one, sign = +1 gives sin^2(theta_min / 2), sign = -1 gives
+ * cos^2(theta_max / 2). */
+static double min_half_chord2(const shape *s, double sign)
+{
+    double best = 1.0;
+    for (int k = 0; k < 6; k++) {
+        const double *u = s->unit[face_pair[k][0]];
+        const double *v = s->unit[face_pair[k][1]];
+        double x = u[0] + sign * v[0], y = u[1] + sign * v[1];
+        double z = u[2] + sign * v[2];
+        double h = 0.25 * (x * x + y * y + z * z);
+        if (h < best)
+            best = h;
+    }
+    return best;
+}
+
+static double half_angle_deg(double h2)
+{
+    double r = sqrt(h2);
+    return 2.0 * asin(r < 1.0 ? r : 1.0) * RAD2DEG;
+}
+
+double dl_tet_min_dihedral(const double *a, const double *b, const double *c,
+                           const double *d)
+{
+    shape s;
+    if (!shape_init(a, b, c, d, &s))
+        return 0.0;
+    return half_angle_deg(min_half_chord2(&s, 1.0));
+}
+
+/* Shortest squared edge length, in the scaled units of s. */
+static double shortest_edge2(const shape *s)
+{
+    const double (*e)[3] = s->e;
+    double best = dot3(e[0], e[0]);
+    double t = dot3(e[1], e[1]);
+    best = t < best ? t : best;
+    t = dot3(e[2], e[2]);
+    best = t < best ? t : best;
+    for (int i = 0; i < 3; i++)
+        for (int k = i + 1; k < 3; k++) {
+            double x = e[k][0] - e[i][0], y = e[k][1] - e[i][1];
+            double z = e[k][2] - e[i][2];
+            t = x * x + y * y + z * z;
+            best = t < best ? t : best;
+        }
+    return best;
+}
+
+/* Squared circumradius: the centre, relative to a, is
+ * (|u|^2 v x w + |v|^2 w x u + |w|^2 u x v) / (2 det) for edges u, v, w. */
+static double circumradius2(const shape *s)
+{
+    const double (*e)[3] = s->e;
+    double l0 = dot3(e[0], e[0]), l1 = dot3(e[1], e[1]);
+    double l2 = dot3(e[2], e[2]);
+    double o[3];
+    for (int j = 0; j < 3; j++)
+        o[j] = -(l0 * s->nrm[1][j] + l1 * s->nrm[2][j] + l2 * s->nrm[3][j])
+               / (2.0 * s->det);
+    return dot3(o, o);
+}
+
+void dl_tet_quality(const double *a, const double *b, const double *c,
+                    const double *d, dl_tetq *q)
+{
+    shape s;
+    if (!shape_init(a, b, c, d, &s)) {
+        q->min_dihedral = 0.0;
+        q->max_dihedral = 180.0;
+        q->sigma = q->sigma_norm = q->volume = 0.0;
+        q->rho = INFINITY;
+        return;
+    }
+    q->min_dihedral = half_angle_deg(min_half_chord2(&s, 1.0));
+    q->max_dihedral = 180.0 - half_angle_deg(min_half_chord2(&s, -1.0));
+    double l2 = shortest_edge2(&s);
+    double l = sqrt(l2);
+    q->sigma = s.det / 6.0 / (l2 * l);
+    q->sigma_norm = q->sigma / DL_SIGMA_REGULAR;
+    q->rho = sqrt(circumradius2(&s) / l2);
+    q->volume = ldexp(s.det / 6.0, 3 * s.ex);
+}
+
+void dl_quality_init(dl_quality *q)
+{
+    memset(q, 0, sizeof *q);
+}
+
+static void stat_add(dl_stat *st, double *sum, double v, int first)
+{
+    if (first || v < st->min)
+        st->min = v;
+    if (first || v > st->max)
+        st->max = v;
+    *sum += v;
+}
+
+/* Bin of v in n bins of width 1/scale from 0: negatives and NaN clamp to
+ * the first bin, values at or past the upper edge go in the last. The test
+ * is done in double before the conversion, which would be undefined for
+ * +inf (rho of a flat tet). */
+static int bin_of(double v, double scale, int n)
+{
+    double x = v * scale;
+    if (!(x >= 1.0))
+        return 0;
+    if (x >= (double)n)
+        return n - 1;
+    return (int)x;
+}
+
+void dl_quality_add(dl_quality *q, const dl_tetq *t)
+{
+    int first = q->n_tets == 0;
+    stat_add(&q->min_dihedral, &q->sum_[0], t->min_dihedral, first);
+    stat_add(&q->max_dihedral, &q->sum_[1], t->max_dihedral, first);
+    stat_add(&q->sigma, &q->sum_[2], t->sigma, first);
+    stat_add(&q->sigma_norm, &q->sum_[3], t->sigma_norm, first);
+    stat_add(&q->rho, &q->sum_[4], t->rho, first);
+    q->n_tets++;
+    for (int i = 0; i < DL_N_THRESHOLDS; i++)
+        if (t->min_dihedral < dl_quality_threshold(i))
+            q->below[i]++;
+    q->hist_dihedral[bin_of(t->min_dihedral, 1.0, DL_HIST_DIHEDRAL)]++;
+    q->hist_sigma[bin_of(t->sigma_norm, (double)DL_HIST_SIGMA,
+                         DL_HIST_SIGMA)]++;
+    q->hist_rho[bin_of(t->rho, 10.0, DL_HIST_RHO)]++;
+}
+
+void dl_quality_finish(dl_quality *q)
+{
+    dl_stat *st[5] = { &q->min_dihedral, &q->max_dihedral, &q->sigma,
+                       &q->sigma_norm, &q->rho };
+    for (int i = 0; i < 5; i++) {
+        if (q->n_tets == 0) {
+            st[i]->min = st[i]->max = st[i]->mean = 0.0;
+            continue;
+        }
+        st[i]->mean = q->sum_[i] / (double)q->n_tets;
+    }
+}
+
+double dl_quality_threshold(int i)
+{
+    static const double thr[DL_N_THRESHOLDS] = DL_THRESHOLDS;
+    if (i < 0 || i >= DL_N_THRESHOLDS)
+        return 0.0;
+    return thr[i];
+}
