@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "engine_internal.h"
+#include "order.h"
 #include "validate.h"
 
 static const char *phase_names[DL_N_PHASES] = {
@@ -56,18 +57,73 @@ int dl_options_validate(const dl_options *o, dl_err *err)
     return DL_OK;
 }
 
-void dl_mesh_quality(const dl_mesh *m, dl_quality *q)
+typedef struct qblock {
+    const dl_mesh *m;
+    int32_t first;
+    dl_tetq *out;
+} qblock;
+
+static void quality_task(void *arg, int32_t k)
 {
+    qblock *b = arg;
+    int32_t t = b->first + k;
+    double p[4][3];
+    for (int j = 0; j < 4; j++)
+        dl_mesh_vertex(b->m, t, j, p[j]);
+    dl_tet_quality(p[0], p[1], p[2], p[3], &b->out[k]);
+}
+
+/* Per-tet measures in parallel, block by block; accumulated in tet order
+ * so that the means are the same bits whatever the thread count. */
+static void mesh_quality_threads(const dl_mesh *m, int threads,
+                                 dl_quality *q)
+{
+    enum { BLOCK = 1 << 12 };
+    dl_tetq buf[BLOCK];
     dl_quality_init(q);
-    for (int32_t t = 0; t < m->nt; t++) {
-        double p[4][3];
-        for (int k = 0; k < 4; k++)
-            dl_mesh_vertex(m, t, k, p[k]);
-        dl_tetq tq;
-        dl_tet_quality(p[0], p[1], p[2], p[3], &tq);
-        dl_quality_add(q, &tq);
+    for (int32_t first = 0; first < m->nt; first += BLOCK) {
+        int32_t n = m->nt - first < BLOCK ? m->nt - first : BLOCK;
+        qblock b = {m, first, buf};
+        dl_parallel_for(threads, n, quality_task, &b);
+        for (int32_t k = 0; k < n; k++)
+            dl_quality_add(q, &buf[k]);
     }
     dl_quality_finish(q);
+}
+
+static int count_threads(int requested)
+{
+    if (requested > 0)
+        return requested;
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n < 1 ? 1 : n > 64 ? 64 : (int)n;
+}
+
+void dl_mesh_quality(const dl_mesh *m, dl_quality *q)
+{
+    mesh_quality_threads(m, count_threads(0), q);
+}
+
+/* The points renumbered along a Hilbert curve: internal point i is the
+ * caller's point (*perm)[i]. Every phase walks points in index order, and
+ * this makes that walk coherent in memory. */
+static int hilbert_copy(const double *xyz, int32_t np, double **out,
+                        int32_t **perm, dl_err *err)
+{
+    *out = malloc((size_t)np * 3 * sizeof **out);
+    *perm = malloc((size_t)np * sizeof **perm);
+    if (*out == NULL || *perm == NULL || dl_order_hilbert(xyz, np, *perm)) {
+        free(*out);
+        free(*perm);
+        *out = NULL;
+        *perm = NULL;
+        return dl_err_set(err, DL_ENOMEM, "out of memory for %d points",
+                          (int)np);
+    }
+    for (int32_t i = 0; i < np; i++)
+        memcpy(*out + 3 * (size_t)i, xyz + 3 * (size_t)(*perm)[i],
+               3 * sizeof **out);
+    return DL_OK;
 }
 
 int dl_delaunay(const double *xyz, int32_t np, int periodic,
@@ -78,13 +134,20 @@ int dl_delaunay(const double *xyz, int32_t np, int periodic,
     if (box == NULL)
         box = unit;
     int rc = dl_validate_points(xyz, np, periodic, box, err);
+    double *sorted = NULL;
+    int32_t *perm = NULL;
+    if (rc == DL_OK)
+        rc = hilbert_copy(xyz, np, &sorted, &perm, err);
     if (rc != DL_OK)
         return rc;
     dl_space sp;
-    rc = dl_space_build(&sp, xyz, np, periodic, box, 1, err);
+    rc = dl_space_build(&sp, sorted, np, periodic, box, 1, err);
+    sp.label = perm;
     if (rc == DL_OK)
         rc = dl_space_export(&sp, NULL, out, err);
     dl_space_free(&sp);
+    free(sorted);
+    free(perm);
     return rc;
 }
 
@@ -170,6 +233,7 @@ typedef struct run {
     dl_engine e;
     dl_result *res;
     double t_phase;
+    int32_t *perm;     /* internal point i is the caller's perm[i] */
 } run;
 
 static void phase_done(run *r, int phase)
@@ -207,13 +271,14 @@ static void impact_stats(run *r)
 }
 
 static int quality_of_space(const dl_space *sp, const uint8_t *skip,
-                            dl_quality *q, dl_mesh *keep, dl_err *err)
+                            int threads, dl_quality *q, dl_mesh *keep,
+                            dl_err *err)
 {
     dl_mesh m;
     int rc = dl_space_export(sp, skip, &m, err);
     if (rc != DL_OK)
         return rc;
-    dl_mesh_quality(&m, q);
+    mesh_quality_threads(&m, threads, q);
     if (keep != NULL)
         *keep = m;
     else
@@ -228,9 +293,11 @@ static int run_phases(run *r, const double *xyz)
     dl_err *err = e->err;
     int rc = dl_space_build(&e->sp, xyz, e->n, o->periodic, o->box, o->seed,
                             err);
+    e->sp.label = r->perm;
     if (rc != DL_OK)
         return rc;
-    if ((rc = quality_of_space(&e->sp, NULL, &r->res->before, NULL, err)))
+    if ((rc = quality_of_space(&e->sp, NULL, e->threads, &r->res->before,
+                               NULL, err)))
         return rc;
     phase_done(r, DL_PHASE_DELAUNAY);
     dl_engine_nn(e);
@@ -243,8 +310,10 @@ static int run_phases(run *r, const double *xyz)
                    : dl_err_set(err, rc, "out of memory in the pass");
     phase_done(r, DL_PHASE_PASS);
     dl_space_free(&e->sp);
-    if ((rc = dl_space_build(&e->sp, e->cur, e->n, o->periodic, o->box,
-                             o->seed, err)) != DL_OK)
+    rc = dl_space_build(&e->sp, e->cur, e->n, o->periodic, o->box, o->seed,
+                        err);
+    e->sp.label = r->perm;
+    if (rc != DL_OK)
         return rc;
     phase_done(r, DL_PHASE_REBUILD);
     if (e->phi > 0 && (rc = dl_repair_run(e)) != DL_OK)
@@ -261,20 +330,14 @@ static int run_phases(run *r, const double *xyz)
         return dl_err_set(err, rc, "out of memory peeling");
     }
     phase_done(r, DL_PHASE_PEEL);
-    rc = quality_of_space(&e->sp, skip, &r->res->after, &r->res->mesh, err);
+    rc = quality_of_space(&e->sp, skip, e->threads, &r->res->after,
+                          &r->res->mesh, err);
     free(skip);
     impact_stats(r);
     phase_done(r, DL_PHASE_OUTPUT);
     return rc;
 }
 
-static int count_threads(int requested)
-{
-    if (requested > 0)
-        return requested;
-    long n = sysconf(_SC_NPROCESSORS_ONLN);
-    return n < 1 ? 1 : n > 64 ? 64 : (int)n;
-}
 
 int dl_clean(const double *xyz, int32_t np, const dl_options *opt,
              dl_result *res, dl_err *err)
@@ -291,19 +354,21 @@ int dl_clean(const double *xyz, int32_t np, const dl_options *opt,
     dl_engine *e = &r.e;
     e->opt = opt;
     e->n = np;
-    e->orig = xyz;
     e->phi = opt->max_impact;
     e->threads = count_threads(opt->threads);
     e->err = err;
     e->t_start = r.t_phase = dl_engine_now();
+    double *sorted = NULL;
+    rc = hilbert_copy(xyz, np, &sorted, &r.perm, err);
+    e->orig = sorted;
     e->cur = malloc((size_t)np * 3 * sizeof *e->cur);
     e->nn = malloc((size_t)np * sizeof *e->nn);
-    if (e->cur == NULL || e->nn == NULL)
+    if (rc == DL_OK && (e->cur == NULL || e->nn == NULL))
         rc = dl_err_set(err, DL_ENOMEM, "out of memory for %d points",
                         (int)np);
-    else {
-        memcpy(e->cur, xyz, (size_t)np * 3 * sizeof *e->cur);
-        rc = run_phases(&r, xyz);
+    if (rc == DL_OK) {
+        memcpy(e->cur, sorted, (size_t)np * 3 * sizeof *e->cur);
+        rc = run_phases(&r, sorted);
     }
     res->threads = e->threads;
     res->repair_rounds = e->repair_rounds;
@@ -312,6 +377,8 @@ int dl_clean(const double *xyz, int32_t np, const dl_options *opt,
     dl_space_free(&e->sp);
     free(e->cur);
     free(e->nn);
+    free(sorted);
+    free(r.perm);
     if (rc != DL_OK) {
         dl_result_free(res);
         memset(res, 0, sizeof *res);

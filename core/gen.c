@@ -149,9 +149,11 @@ static void gen_uniform(int64_t n, rng *r, double *xyz)
  * at most one point), grouped in tiles of PDS_TILE^3 cells. Darts of one
  * round go tile by tile, in random order inside a tile; tiles of one of the
  * 8 colours (tile coordinates mod 2) are more than r apart, so the order
- * among them changes nothing and memory order keeps the work in cache. The
- * colours are shuffled every round and each level takes several rounds, so
- * no tile runs far ahead of its neighbours. */
+ * among them changes nothing and memory order keeps the work in cache (with
+ * an odd number of tiles, a periodic grid has two same-colour tiles side by
+ * side, which only makes their order matter). The colours are shuffled
+ * every round and each level takes several rounds, so no tile runs far
+ * ahead of its neighbours. */
 #define PDS_LEVELS 4      /* refinements after the first phase */
 #define PDS_ROUNDS 2      /* rounds per level */
 #define PDS_TILE 16       /* cells per tile and axis */
@@ -534,6 +536,15 @@ static uint32_t lattice_covered(const pds *s, int64_t n, const double *lo,
     return bits;
 }
 
+/* Three probe bits from bit position b on (they may straddle words). */
+static uint32_t probe3(const pds *s, int64_t b)
+{
+    uint64_t v = s->probe[b >> 6] >> (b & 63);
+    if ((b & 63) > 61)
+        v |= s->probe[(b >> 6) + 1] << (64 - (b & 63));
+    return (uint32_t)(v & 7);
+}
+
 /* Probe bits of the 3 x 3 x 3 lattice of step h/2 whose corner is probe
  * q (same layout as lattice_covered), three bits per row. */
 static uint32_t probe_bits(const pds *s, const int64_t q[3])
@@ -544,6 +555,10 @@ static uint32_t probe_bits(const pds *s, const int64_t q[3])
         y = y >= s->pg ? y - s->pg : y;
         z = z >= s->pg ? z - s->pg : z;
         int64_t row = (z * s->pg + y) * s->pg;
+        if (q[0] + 2 < s->pg) {
+            bits |= probe3(s, row + q[0]) << (3 * r);
+            continue;
+        }
         for (int i = 0; i < 3; i++) {
             int64_t x = q[0] + i;
             int64_t bit = row + (x >= s->pg ? x - s->pg : x);
@@ -716,13 +731,16 @@ static int pds_refine(pds *s)
     return DL_OK;
 }
 
-/* Disk radius for which the sampler ends with about n (1 + PDS_SLACK)
- * points, so that it stops at n. Measured on this sampler: a periodic set
+/* Disk radius for which the sampler ends with about n (1 + slack) points,
+ * so that it stops at n; the slack grows for small n, whose counts vary
+ * more. Measured on this sampler: a periodic set
  * holds PDS_RHO / r^3 points (a maximal random sequential packing holds
  * 0.73 / r^3; the corner test leaves some small voids, see refine_one); a
  * bounded cube adds points along its 6 faces and 12 edges, where disks stick
  * out. For bounded sets, x = 1/r solves rho x^3 + 6 b x^2 + 12 e x = n' by
- * Newton's method from below (the cubic is convex there). */
+ * Newton's method from the periodic value, which lies above the root; the
+ * cubic is increasing and convex for x > 0, so the iterates decrease
+ * monotonically to it and the loop stops when they no longer do. */
 #define PDS_SLACK 0.015
 #define PDS_RHO 0.619
 #define PDS_FACE 0.22
@@ -730,17 +748,16 @@ static int pds_refine(pds *s)
 
 static double poisson_radius(int64_t n, int periodic)
 {
-    double target = (double)n * (1.0 + PDS_SLACK);
+    double target = (double)n * (1.0 + PDS_SLACK + 0.5 / sqrt((double)n));
     double x = cbrt(target / PDS_RHO);
     if (periodic)
         return 1.0 / x;
-    x = cbrt(target / (PDS_RHO + 6 * PDS_FACE + 12 * PDS_EDGE));
-    for (int it = 0; it < 50; it++) {
+    for (int it = 0; it < 100; it++) {
         double f = ((PDS_RHO * x + 6 * PDS_FACE) * x + 12 * PDS_EDGE) * x
                    - target;
         double df = (3 * PDS_RHO * x + 12 * PDS_FACE) * x + 12 * PDS_EDGE;
         double nx = x - f / df;
-        if (!(nx > x))
+        if (!(nx < x))
             break;
         x = nx;
     }
@@ -755,7 +772,8 @@ static int pds_alloc(pds *s, int64_t n, int periodic, const rng *r)
     s->r2 = s->r * s->r;
     s->g = (int64_t)ceil(sqrt(3.0) / s->r);
     s->nt = (s->g + PDS_TILE - 1) / PDS_TILE;
-    s->nb = (int)ceil(s->r * (double)s->g);
+    /* reach: nb h >= r, with a margin for the rounding of the darts */
+    s->nb = (int)ceil(s->r * (double)s->g + 1e-9);
     if (s->nb > PDS_MAXNB)
         s->nb = PDS_MAXNB;
     s->cap = (int32_t)n;

@@ -92,16 +92,41 @@ static int sort_keyed(keyed *a, int32_t n)
     return DL_OK;
 }
 
-int dl_order_brio(const double *xyz, int32_t np, uint64_t seed,
-                  int32_t *order)
+static void bounds(const double *xyz, int32_t np, double lo[3], double hi[3])
 {
-    double lo[3] = {xyz[0], xyz[1], xyz[2]}, hi[3] = {xyz[0], xyz[1], xyz[2]};
+    for (int j = 0; j < 3; j++)
+        lo[j] = hi[j] = xyz[j];
     for (int32_t i = 0; i < np; i++)
         for (int j = 0; j < 3; j++) {
             double c = xyz[3 * (size_t)i + j];
             if (c < lo[j]) lo[j] = c;
             if (c > hi[j]) hi[j] = c;
         }
+}
+
+int dl_order_hilbert(const double *xyz, int32_t np, int32_t *order)
+{
+    double lo[3], hi[3];
+    bounds(xyz, np, lo, hi);
+    keyed *k = malloc((size_t)(np > 0 ? np : 1) * sizeof *k);
+    if (k == NULL)
+        return DL_ENOMEM;
+    for (int32_t i = 0; i < np; i++) {
+        k[i].key = dl_order_hilbert_key(xyz + 3 * (size_t)i, lo, hi);
+        k[i].idx = i;
+    }
+    int rc = sort_keyed(k, np);
+    for (int32_t i = 0; rc == DL_OK && i < np; i++)
+        order[i] = k[i].idx;
+    free(k);
+    return rc;
+}
+
+int dl_order_brio(const double *xyz, int32_t np, uint64_t seed,
+                  int32_t *order)
+{
+    double lo[3], hi[3];
+    bounds(xyz, np, lo, hi);
     keyed *k = malloc((size_t)(np > 0 ? np : 1) * sizeof *k);
     if (k == NULL)
         return DL_ENOMEM;

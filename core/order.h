@@ -12,6 +12,11 @@
 int dl_order_brio(const double *xyz, int32_t np, uint64_t seed,
                   int32_t *order);
 
+/* Writes the permutation of 0..np-1 that sorts the points along a Hilbert
+ * curve (ties by index). The engine numbers points this way internally so
+ * that neighbours in space are neighbours in memory. [fails: oom] */
+int dl_order_hilbert(const double *xyz, int32_t np, int32_t *order);
+
 /* Hilbert index (16 bits per axis) of p within the box lo..hi.
  * [fails: none] */
 uint64_t dl_order_hilbert_key(const double p[3], const double lo[3],

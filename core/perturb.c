@@ -18,7 +18,7 @@
 
 /* Tube radius as a fraction of the circle's radius: a candidate closer than
  * TAU * Y to the circle of qrs is forbidden. Measured (BENCHMARKS.md). */
-#define TAU 0.2
+#define TAU 0.3
 #define MAX_STAR 512
 #define MAX_TRI 2048
 

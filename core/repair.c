@@ -336,7 +336,7 @@ int dl_repair_run(dl_engine *e)
         else if (moves == 0 || time_is_up(e))
             break;
         stalled = after > gmin ? 0 : stalled + 1;
-        if (stalled == 3)
+        if (stalled == 5)
             break; /* each round rotates the candidates: give it a few */
     }
     free(r.q);

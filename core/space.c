@@ -118,6 +118,11 @@ int dl_space_kept(const dl_space *s, int32_t t)
     return v[0] < s->n || v[1] < s->n || v[2] < s->n || v[3] < s->n;
 }
 
+static inline int32_t label_of(const dl_space *s, int32_t i)
+{
+    return s->label != NULL ? s->label[i] : i;
+}
+
 int dl_space_canonical(const dl_space *s, int32_t t)
 {
     if (!dl_space_kept(s, t))
@@ -127,7 +132,7 @@ int dl_space_canonical(const dl_space *s, int32_t t)
     const int32_t *v = dl_tri_tets(s->tri) + 4 * (size_t)t;
     int best = 0;
     for (int k = 1; k < 4; k++)
-        if (s->orig[v[k]] < s->orig[v[best]])
+        if (label_of(s, s->orig[v[k]]) < label_of(s, s->orig[v[best]]))
             best = k;
     return v[best] < s->n;
 }
@@ -308,7 +313,10 @@ int dl_space_export(const dl_space *s, const uint8_t *skip, dl_mesh *out,
         dl_mesh_free(out);
         return oom(err);
     }
-    memcpy(out->xyz, dl_tri_xyz(s->tri), (size_t)s->n * 3 * sizeof(double));
+    const double *x = dl_tri_xyz(s->tri);
+    for (int32_t i = 0; i < s->n; i++)
+        memcpy(out->xyz + 3 * (size_t)label_of(s, i), x + 3 * (size_t)i,
+               3 * sizeof(double));
     const int32_t *tv = dl_tri_tets(s->tri);
     int32_t k = 0;
     for (int32_t t = 0; t < ns; t++) {
@@ -316,7 +324,7 @@ int dl_space_export(const dl_space *s, const uint8_t *skip, dl_mesh *out,
             continue;
         for (int j = 0; j < 4; j++) {
             int32_t v = tv[4 * (size_t)t + j];
-            out->tet[4 * (size_t)k + j] = s->orig[v];
+            out->tet[4 * (size_t)k + j] = label_of(s, s->orig[v]);
             for (int a = 0; s->periodic && a < 3; a++)
                 out->offset[12 * (size_t)k + 3 * j + a] = s->off[3 * v + a];
         }

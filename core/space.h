@@ -27,6 +27,9 @@ typedef struct dl_space {
     double margin;      /* periodic: width of the copied layer */
     dl_tri *tri;
     uint64_t seed;
+    const int32_t *label; /* n: the caller's index of each original point
+                             (borrowed; NULL: identity). Canonical copies and
+                             exports use these indices. */
 } dl_space;
 
 /* Builds the space for points xyz[3n] (validated by the caller). Periodic
