@@ -22,6 +22,26 @@ typedef struct dl_engine {
     dl_err *err;
 } dl_engine;
 
+/* Radius of p's impact ball for candidates: phi N(p), shrunk by a relative
+ * 1e-9 so that rounding in p + offset never lands past the bound. */
+static inline double dl_engine_reach(const dl_engine *e, int32_t p)
+{
+    return e->phi * e->nn[p] * (1.0 - 1e-9);
+}
+
+/* May a point move to x? Periodic points stay in the cell [0, box), as the
+ * input contract says, so that the output is valid input and no position
+ * has to be wrapped (wrapping x + box would round). */
+static inline int dl_engine_admissible(const dl_engine *e, const double *x)
+{
+    if (!e->sp.periodic)
+        return 1;
+    for (int j = 0; j < 3; j++)
+        if (!(x[j] >= 0 && x[j] < e->sp.box[j]))
+            return 0;
+    return 1;
+}
+
 /* Wall clock, seconds (monotonic). */
 double dl_engine_now(void);
 

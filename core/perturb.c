@@ -297,7 +297,7 @@ static void place_point(void *arg, int32_t k)
     pass_ctx *c = arg;
     dl_engine *e = c->e;
     int32_t p = c->members[k];
-    double reach = e->phi * e->nn[p];
+    double reach = dl_engine_reach(e, p);
     circle tri[MAX_TRI];
     int nt = gather_tori(c, p, reach, tri);
     const double *pp = e->orig + 3 * (size_t)p;
@@ -310,6 +310,8 @@ static void place_point(void *arg, int32_t k)
         for (int j = 0; j < 3; j++)
             x[j] = pp[j] + reach * (rot[3 * j] * u[0] + rot[3 * j + 1] * u[1] +
                                     rot[3 * j + 2] * u[2]);
+        if (!dl_engine_admissible(e, x))
+            continue;
         double score = INFINITY;
         for (int q = 0; q < nt && score > best; q++) {
             double s = circle_clearance(&tri[q], x);

@@ -132,7 +132,7 @@ static void candidate(const repair *r, int32_t i, int j, const double *rot,
 {
     const dl_engine *e = r->e;
     const double *p = e->orig + 3 * (size_t)i, *u = r->cand[j];
-    double reach = e->phi * e->nn[i];
+    double reach = dl_engine_reach(e, i);
     for (int a = 0; a < 3; a++)
         x[a] = p[a] + reach * (rot[3 * a] * u[0] + rot[3 * a + 1] * u[1] +
                                rot[3 * a + 2] * u[2]);
@@ -173,6 +173,8 @@ static int improve_point(repair *r, int32_t i, double thr, int *err)
     for (int j = 1; j < DL_NCAND; j += DL_NCAND / REPAIR_CAND) {
         double x[3];
         candidate(r, i, j, rot, x);
+        if (!dl_engine_admissible(r->e, x))
+            continue;
         rc = dl_space_insert(s, i, x, hints, NULL);
         if (rc == DL_OK && (rc = grow_cache(r)) == DL_OK) {
             tx_score(r, &lo, &hi);

@@ -1,9 +1,11 @@
 /* validate.c: checks of a point set before any triangulation (validate.h).
- * Near-duplicates are found with a hash grid of cells of side tol (1e-12 of
- * the diagonal): a close pair lies in one cell or in two neighbouring ones,
- * and a cell holding no close pair has at most 64 points (split it into 64
- * sub-cubes of side < tol/2, whose diagonal is < tol), so the work is O(n).
- * Degeneracy is decided with the exact dl_orient3d. */
+ * Near-duplicates are found with a hash grid of cells of side 2 tol (tol =
+ * 1e-12 of the diagonal): a close pair lies in one cell or in two
+ * neighbouring ones, across faces that each point is within tol of, so a
+ * point looks at 7 neighbouring cells; and a cell holding no close pair has
+ * at most 64 points (512 in a periodic box, whose cells are up to 4 tol
+ * wide: split it into sub-cubes of side < tol/2, whose diagonal is < tol),
+ * so the work is O(n). Degeneracy is decided with the exact dl_orient3d. */
 #include "validate.h"
 
 #include <math.h>
@@ -46,28 +48,40 @@ typedef struct grid {
     double box[3];
     double diag;           /* bounding-box (bounded) or box diagonal */
     int64_t *key;          /* 3 per point */
+    int8_t *side;          /* 3 per point: -1 or +1, the nearer face */
     int32_t *next;         /* chain of the points of one cell */
-    int32_t *slot;         /* hash table: first point of a cell, or -1 */
+    struct slot {
+        int32_t pt;        /* first point of a cell, or -1 */
+        uint32_t tag;      /* high half of the cell's hash */
+    } *slot;               /* open-addressing hash table of the cells */
     uint64_t mask;
 } grid;
 
+static uint64_t mix64(uint64_t z)
+{
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+}
+
 static uint64_t key_hash(const int64_t *k)
 {
-    uint64_t h = (uint64_t)k[0] * 0x9e3779b97f4a7c15ULL;
-    h ^= (uint64_t)k[1] * 0xc2b2ae3d27d4eb4fULL + (h >> 29);
-    h ^= (uint64_t)k[2] * 0x165667b19e3779f9ULL + (h >> 31);
-    return h ^ (h >> 32);
+    return mix64((uint64_t)k[0] ^ mix64((uint64_t)k[1]
+                 ^ mix64((uint64_t)k[2] + 0x9e3779b97f4a7c15ULL)));
 }
 
 /* Slot of the cell with key k: the one holding it, or the empty one where
- * it would go. */
+ * it would go. The tags spare most reads of the keys of other cells. */
 static uint64_t grid_find(const grid *g, const int64_t *k)
 {
-    uint64_t h = key_hash(k) & g->mask;
-    while (g->slot[h] >= 0) {
-        const int64_t *q = g->key + 3 * (int64_t)g->slot[h];
-        if (q[0] == k[0] && q[1] == k[1] && q[2] == k[2])
-            return h;
+    uint64_t hash = key_hash(k), h = hash & g->mask;
+    uint32_t tag = (uint32_t)(hash >> 32);
+    while (g->slot[h].pt >= 0) {
+        if (g->slot[h].tag == tag) {
+            const int64_t *q = g->key + 3 * (int64_t)g->slot[h].pt;
+            if (q[0] == k[0] && q[1] == k[1] && q[2] == k[2])
+                return h;
+        }
         h = (h + 1) & g->mask;
     }
     return h;
@@ -108,9 +122,9 @@ static int report_pair(const grid *g, int32_t a, int32_t b, dl_err *err)
                       g->periodic ? " on the torus" : "");
 }
 
-/* Key scaling: cells of side diag * NEAR_REL (periodic: box / nc, a whole
- * number of cells per side, at least that large and below twice that, so
- * that keys wrap). */
+/* Key scaling: cells of side 2 tol = 2 diag NEAR_REL (periodic: box / nc,
+ * a whole number of cells per side, at least that large and below twice
+ * that, so that keys wrap). */
 static int grid_setup(grid *g, const double *xyz, int32_t np, int periodic,
                       const double *box, dl_err *err)
 {
@@ -140,23 +154,26 @@ static int grid_setup(grid *g, const double *xyz, int32_t np, int periodic,
         /* (x - lo) / div is in [0, 1], so nothing overflows even when the
          * diagonal is tiny */
         g->div[j] = periodic ? box[j] : g->diag;
-        double nc = floor(g->div[j] / g->diag / NEAR_REL);
+        double nc = floor(g->div[j] / g->diag / (2 * NEAR_REL));
         nc = nc < 1.0 ? 1.0 : nc > CELL_MAX_KEY ? CELL_MAX_KEY : nc;
-        g->mult[j] = periodic ? nc : 1.0 / NEAR_REL;
+        g->mult[j] = periodic ? nc : 1.0 / (2 * NEAR_REL);
         g->nc[j] = (int64_t)nc;
     }
     return DL_OK;
 }
 
-static void point_key(const grid *g, int32_t i, int64_t *k)
+/* Cell of point i, and per axis the face of the cell it is nearer to. */
+static void point_key(const grid *g, int32_t i, int64_t *k, int8_t *side)
 {
     for (int j = 0; j < 3; j++) {
-        double c = floor((g->xyz[3 * (int64_t)i + j] - g->lo[j])
-                         / g->div[j] * g->mult[j]);
+        double t = (g->xyz[3 * (int64_t)i + j] - g->lo[j]) / g->div[j]
+                   * g->mult[j];
+        double c = floor(t);
         c = !(c >= 0.0) ? 0.0 : c > CELL_MAX_KEY ? CELL_MAX_KEY : c;
         k[j] = (int64_t)c;
         if (g->periodic && k[j] >= g->nc[j])
             k[j] = g->nc[j] - 1;
+        side[j] = t - (double)k[j] < 0.5 ? -1 : 1;
     }
 }
 
@@ -166,28 +183,31 @@ static int grid_fill(grid *g, int32_t np, dl_err *err)
 {
     for (int32_t i = 0; i < np; i++) {
         int64_t *k = g->key + 3 * (int64_t)i;
-        point_key(g, i, k);
+        point_key(g, i, k, g->side + 3 * (int64_t)i);
         uint64_t h = grid_find(g, k);
-        g->next[i] = g->slot[h];
-        for (int32_t q = g->slot[h]; q >= 0; q = g->next[q])
+        g->next[i] = g->slot[h].pt;
+        for (int32_t q = g->slot[h].pt; q >= 0; q = g->next[q])
             if (rel_d2(g, q, i) < NEAR_REL * NEAR_REL)
                 return report_pair(g, q, i, err);
-        g->slot[h] = i;
+        g->slot[h].pt = i;
+        g->slot[h].tag = (uint32_t)(key_hash(k) >> 32);
     }
     return DL_OK;
 }
 
-/* Compares point i with the points of the 13 neighbouring cells that come
- * after its own in lexicographic offset order (the other 13 see i from
- * their side). */
+/* Compares point i with the points of the 7 neighbouring cells across the
+ * faces it is nearer to (a point of any other cell is more than tol away;
+ * a close pair with one point far from the shared face is seen from the
+ * other point's side). */
 static int grid_cross(const grid *g, int32_t i, dl_err *err)
 {
     const int64_t *k = g->key + 3 * (int64_t)i;
-    for (int o = 14; o < 27; o++) {
-        int64_t nk[3] = { k[0] + o % 3 - 1, k[1] + o / 3 % 3 - 1,
-                          k[2] + o / 9 - 1 };
+    const int8_t *side = g->side + 3 * (int64_t)i;
+    for (int o = 1; o < 8; o++) {
+        int64_t nk[3];
         int skip = 0;
         for (int j = 0; j < 3; j++) {
+            nk[j] = k[j] + (((o >> j) & 1) ? side[j] : 0);
             if (g->periodic)
                 nk[j] = nk[j] < 0 ? nk[j] + g->nc[j]
                       : nk[j] >= g->nc[j] ? nk[j] - g->nc[j] : nk[j];
@@ -197,7 +217,7 @@ static int grid_cross(const grid *g, int32_t i, dl_err *err)
         if (skip)
             continue;
         uint64_t h = grid_find(g, nk);
-        for (int32_t q = g->slot[h]; q >= 0; q = g->next[q])
+        for (int32_t q = g->slot[h].pt; q >= 0; q = g->next[q])
             if (q != i && rel_d2(g, q, i) < NEAR_REL * NEAR_REL)
                 return report_pair(g, q < i ? q : i, q < i ? i : q, err);
     }
@@ -216,9 +236,11 @@ static int check_duplicates(const double *xyz, int32_t np, int periodic,
         size <<= 1;
     g.mask = size - 1;
     g.key = malloc((size_t)np * 3 * sizeof *g.key);
+    g.side = malloc((size_t)np * 3 * sizeof *g.side);
     g.next = malloc((size_t)np * sizeof *g.next);
     g.slot = malloc((size_t)size * sizeof *g.slot);
-    if (g.key == NULL || g.next == NULL || g.slot == NULL) {
+    if (g.key == NULL || g.side == NULL || g.next == NULL
+        || g.slot == NULL) {
         rc = dl_err_set(err, DL_ENOMEM, "points: out of memory checking "
                         "%d points for duplicates", (int)np);
         goto done;
@@ -229,6 +251,7 @@ static int check_duplicates(const double *xyz, int32_t np, int periodic,
         rc = grid_cross(&g, i, err);
 done:
     free(g.key);
+    free(g.side);
     free(g.next);
     free(g.slot);
     return rc;

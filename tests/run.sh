@@ -29,10 +29,19 @@ for b in $builds; do
         run_suite "$t" env DL_BIN="$b/bin/desliver" \
             ASAN_OPTIONS=detect_leaks=1 "$t"
     done
+    for s in tests/cli/*.sh; do
+        [ -f "$s" ] || continue
+        run_suite "$s ($b)" env DL_BIN="$b/bin/desliver" sh "$s"
+    done
 done
-for s in tests/cli/*.sh tests/http/*.sh; do
+# The service: the plain daemon, then the ThreadSanitizer one.
+for s in tests/http/*.sh; do
     [ -f "$s" ] || continue
-    run_suite "$s" env DL_BIN="${DL_BIN:-build/bin/desliver}" sh "$s"
+    run_suite "$s (build)" env DL_BIN=build/bin/desliver sh "$s"
+    if [ -x build-tsan/bin/desliver ]; then
+        run_suite "$s (build-tsan)" env DL_BIN=build-tsan/bin/desliver \
+            TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" sh "$s"
+    fi
 done
 rm -f "$log"
 echo "$pass passed, $fail failed"
