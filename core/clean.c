@@ -151,82 +151,6 @@ int dl_delaunay(const double *xyz, int32_t np, int periodic,
     return rc;
 }
 
-/* ---------- peeling ---------- */
-
-static double slot_q(const dl_space *s, int32_t t)
-{
-    const int32_t *v = dl_tri_tets(s->tri) + 4 * (size_t)t;
-    const double *x = dl_tri_xyz(s->tri);
-    return dl_tet_min_dihedral(x + 3 * (size_t)v[0], x + 3 * (size_t)v[1],
-                               x + 3 * (size_t)v[2], x + 3 * (size_t)v[3]);
-}
-
-static int on_boundary(const dl_space *s, const uint8_t *skip, int32_t t)
-{
-    const int32_t *nb = dl_tri_nbrs(s->tri);
-    for (int i = 0; i < 4; i++) {
-        int32_t m = nb[4 * (size_t)t + i] >> 2;
-        if (skip[m] || !dl_space_kept(s, m))
-            return 1;
-    }
-    return 0;
-}
-
-/* Removes hull tets worse than thr, and the tets that become hull tets,
- * until none is left: the slivers the paper lets migrate to the boundary.
- * thr <= 0: the worst interior tet sets it. skip[slot] marks peeled tets. */
-static int peel(const dl_space *s, double thr, uint8_t *skip, int32_t *np)
-{
-    int32_t ns = dl_tri_nslots(s->tri), n = 0, head = 0;
-    int32_t *queue = malloc((size_t)(ns + 1) * sizeof *queue);
-    if (queue == NULL)
-        return DL_ENOMEM;
-    if (thr <= 0) {
-        thr = 90;
-        for (int32_t t = 0; t < ns; t++)
-            if (dl_space_kept(s, t) && !on_boundary(s, skip, t)) {
-                double q = slot_q(s, t);
-                if (q < thr)
-                    thr = q;
-            }
-    }
-    uint8_t *queued = calloc((size_t)ns + 1, 1);
-    if (queued == NULL) {
-        free(queue);
-        return DL_ENOMEM;
-    }
-    for (int32_t t = 0; t < ns; t++)
-        if (dl_space_kept(s, t) && on_boundary(s, skip, t)) {
-            queue[n++] = t;
-            queued[t] = 1;
-        }
-    /* a ring: a tet is in the queue at most once at a time */
-    const int32_t *nb = dl_tri_nbrs(s->tri);
-    int32_t peeled = 0, cap = ns + 1, count = n;
-    while (count > 0) {
-        int32_t t = queue[head];
-        head = (head + 1) % cap;
-        count--;
-        queued[t] = 0;
-        if (skip[t] || slot_q(s, t) >= thr)
-            continue;
-        skip[t] = 1;
-        peeled++;
-        for (int i = 0; i < 4; i++) {
-            int32_t m = nb[4 * (size_t)t + i] >> 2;
-            if (!skip[m] && !queued[m] && dl_space_kept(s, m)) {
-                queue[(head + count) % cap] = m;
-                count++;
-                queued[m] = 1;
-            }
-        }
-    }
-    free(queue);
-    free(queued);
-    *np = peeled;
-    return DL_OK;
-}
-
 /* ---------- the driver ---------- */
 
 typedef struct run {
@@ -325,7 +249,8 @@ static int run_phases(run *r, const double *xyz)
     if (skip == NULL)
         return dl_err_set(err, DL_ENOMEM, "out of memory peeling");
     if (!o->periodic && o->peel &&
-        (rc = peel(&e->sp, o->target_dihedral, skip, &r->res->n_peeled))) {
+        (rc = dl_peel(&e->sp, o->target_dihedral, e->skin, skip,
+                      &r->res->n_peeled))) {
         free(skip);
         return dl_err_set(err, rc, "out of memory peeling");
     }
@@ -377,6 +302,7 @@ int dl_clean(const double *xyz, int32_t np, const dl_options *opt,
     dl_space_free(&e->sp);
     free(e->cur);
     free(e->nn);
+    free(e->skin);
     free(sorted);
     free(r.perm);
     if (rc != DL_OK) {

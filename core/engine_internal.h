@@ -19,6 +19,8 @@ typedef struct dl_engine {
     double t_start;       /* wall clock at the start, seconds */
     dl_space sp;          /* the triangulation of cur */
     int32_t repair_rounds, repair_moves;
+    uint8_t *skin;        /* bounded: per vertex, in the skin (repair.c);
+                             the repair leaves it to peeling */
     dl_err *err;
 } dl_engine;
 
@@ -63,6 +65,14 @@ int dl_pass_run(dl_engine *e);
  * exact Delaunay change it causes; accepts only improvements. Works on e->sp
  * and keeps e->cur in step. [fails: oom|internal] */
 int dl_repair_run(dl_engine *e);
+
+/* Peeling (bounded sets): removes the bad tets at the boundary, and those
+ * that the removal exposes, until none is left; skip[slot] marks them.
+ * Vertices flagged in skin (may be NULL) count as boundary from the start.
+ * thr <= 0: the worst tet away from the boundary sets the bar.
+ * [fails: oom] */
+int dl_peel(const dl_space *s, double thr, const uint8_t *skin,
+            uint8_t *skip, int32_t *npeeled);
 
 /* Candidate offsets in the unit ball, shared by pass and repair: K points,
  * the first being the origin, sorted by radius. */

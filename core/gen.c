@@ -1,11 +1,13 @@
 /* gen.c: deterministic test point sets (gen.h). Each call owns one PRNG
- * (xoshiro256** seeded through splitmix64) consumed in a fixed order, so the
- * points depend only on the arguments, never on the machine or threads.
+ * (xoshiro256** seeded through splitmix64) consumed in a fixed order, and
+ * only plain IEEE double operations touch the points, so they depend on the
+ * arguments alone, never on the machine or threads.
  * Poisson-disk sets are made by dart throwing on a background grid, refined
  * as in Ebeida et al. 2011 ("Efficient maximal Poisson-disk sampling"):
- * darts go only into cells not yet covered by a disk; after each phase the
- * cells left are split in eight and the covered children dropped, so the set
- * ends close to maximal (no room for another point) in O(n) time. */
+ * darts go only into cells that may still take a point; after each phase
+ * those cells are split in eight and the children whose corners all lie in
+ * some disk are dropped. No two points are closer than r, and every point of
+ * the cube ends within about 1.1 r of the set (near-maximal), in O(n). */
 #include "gen.h"
 
 #include <math.h>
@@ -611,14 +613,13 @@ static int refine_one(pds *s, const int64_t sc[3], actlist *out)
         cov = lattice_covered(s, n, lo, w);
     }
     for (int ch = 0; ch < 8; ch++) {
-        int cx = ch & 1, cy = (ch >> 1) & 1, cz = (ch >> 2) & 1, open = 0;
-        for (int k = 0; k < 8 && !open; k++) {
-            int li = (cx + (k & 1)) + 3 * (cy + ((k >> 1) & 1))
-                     + 9 * (cz + ((k >> 2) & 1));
-            open = !((cov >> li) & 1);
-        }
+        int cx = ch & 1, cy = (ch >> 1) & 1, cz = (ch >> 2) & 1;
+        /* the 8 lattice points of child 0 are bits 0,1,3,4,9,10,12,13 */
+        uint32_t corners = 0x361Bu << (cx + 3 * cy + 9 * cz);
+        if ((cov & corners) == corners)
+            continue;
         int64_t q[3] = { 2 * sc[0] + cx, 2 * sc[1] + cy, 2 * sc[2] + cz };
-        if (open && act_push(out, pack(q)) != DL_OK)
+        if (act_push(out, pack(q)) != DL_OK)
             return DL_ENOMEM;
     }
     return DL_OK;
@@ -629,8 +630,8 @@ static int64_t probe_wrap(const pds *s, int64_t i)
     return i < 0 ? i + s->pg : i >= s->pg ? i - s->pg : i;
 }
 
-/* Indices i with (i * step - x)^2 < rem (inv = 1 / step), clipped to the grid when
- * bounded. */
+/* Indices i with (i * step - x)^2 < rem (inv = 1 / step), clipped to the
+ * grid when bounded. */
 static void probe_run(const pds *s, double x, double rem, double inv,
                       int64_t *lo, int64_t *hi)
 {
@@ -643,30 +644,37 @@ static void probe_run(const pds *s, double x, double rem, double inv,
     }
 }
 
-/* Sets the bits of the probes within r of x. */
+/* Sets the bits of the probes within r of x. The candidate columns along
+ * x and their squared distances are worked out once; each row keeps those
+ * below what the row leaves of r^2. */
 static void probes_mark(pds *s, const double *x)
 {
     double step = 0.5 / (double)s->g, inv = 2.0 * (double)s->g;
-    int64_t zlo, zhi;
-    probe_run(s, x[2], s->r2, inv, &zlo, &zhi);
-    for (int64_t k = zlo; k <= zhi; k++) {
+    int64_t lo[3], hi[3], col[2 * PDS_MAXNB * 2 + 2];
+    double dx2[2 * PDS_MAXNB * 2 + 2];
+    for (int j = 0; j < 3; j++)
+        probe_run(s, x[j], s->r2, inv, &lo[j], &hi[j]);
+    int nx = 0;
+    for (int64_t i = lo[0]; i <= hi[0] && nx < 2 * PDS_MAXNB * 2 + 2; i++) {
+        double dx = (double)i * step - x[0];
+        col[nx] = probe_wrap(s, i);
+        dx2[nx++] = dx * dx;
+    }
+    for (int64_t k = lo[2]; k <= hi[2]; k++) {
         double dz = (double)k * step - x[2], remz = s->r2 - dz * dz;
-        int64_t ylo, yhi;
         if (remz <= 0.0)
             continue;
-        probe_run(s, x[1], remz, inv, &ylo, &yhi);
-        for (int64_t j = ylo; j <= yhi; j++) {
+        for (int64_t j = lo[1]; j <= hi[1]; j++) {
             double dy = (double)j * step - x[1], rem = remz - dy * dy;
-            int64_t xlo, xhi;
             if (rem <= 0.0)
                 continue;
-            probe_run(s, x[0], rem, inv, &xlo, &xhi);
             int64_t row = (probe_wrap(s, k) * s->pg + probe_wrap(s, j))
                           * s->pg;
-            for (int64_t i = xlo; i <= xhi; i++) {
-                int64_t bit = row + probe_wrap(s, i);
-                s->probe[bit >> 6] |= 1ULL << (bit & 63);
-            }
+            for (int i = 0; i < nx; i++)
+                if (dx2[i] < rem) {
+                    int64_t bit = row + col[i];
+                    s->probe[bit >> 6] |= 1ULL << (bit & 63);
+                }
         }
     }
 }

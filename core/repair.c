@@ -22,7 +22,6 @@ typedef struct repair {
     int32_t qcap;
     double cand[DL_NCAND][3];
     int32_t round;
-    uint8_t *hullv;  /* bounded sets: hull vertices at the start */
 } repair;
 
 typedef struct bad {
@@ -31,15 +30,17 @@ typedef struct bad {
     int32_t v[4];
 } bad;
 
-/* Tets at the convex hull of a bounded set are left to peeling: a flat tet
- * whose four vertices lie on a nearly planar patch of the hull cannot be
- * fixed by moves of phi N(p), and trying only wastes the time limit. Such a
- * tet has a hull face, or four hull vertices (it sits under a hull wedge).
- * Hull vertices are those of the hull when the repair starts: moves are too
- * small to change that much, and the flag only steers effort. */
-static int on_hull(const repair *r, int32_t t)
+/* Bounded sets have a skin: between the convex hull and the outer layer of
+ * points lie flat tets whose vertices are nearly coplanar points of that
+ * layer. Moves of phi N(p) cannot unflatten a whole layer, so the repair
+ * leaves the skin to peeling instead of spending its time limit there. The
+ * skin is found once, when the repair starts: the bad tets reachable from
+ * the hull through bad tets; a tet counts as skin when it has a hull face or
+ * all four of its vertices are skin vertices. */
+#define SKIN_DIHEDRAL 18.0
+
+static int hull_face(const dl_tri *tri, int32_t t)
 {
-    const dl_tri *tri = r->e->sp.tri;
     const int32_t *tv = dl_tri_tets(tri), *nb = dl_tri_nbrs(tri);
     for (int i = 0; i < 4; i++) {
         const int32_t *m = tv + (nb[4 * (size_t)t + i] & ~3);
@@ -47,42 +48,71 @@ static int on_hull(const repair *r, int32_t t)
             m[3] == DL_VINF)
             return 1;
     }
-    for (int i = 0; i < 4; i++)
-        if (!r->hullv[tv[4 * (size_t)t + i]])
-            return 0;
-    return 1;
+    return 0;
 }
 
-static double slot_quality(const repair *r, int32_t t)
+static int in_skin(const repair *r, int32_t t)
 {
-    const dl_space *s = &r->e->sp;
-    if (!dl_space_kept(s, t) || (r->hullv != NULL && on_hull(r, t)))
-        return 90.0;
+    const dl_tri *tri = r->e->sp.tri;
+    if (hull_face(tri, t))
+        return 1;
+    const int32_t *v = dl_tri_tets(tri) + 4 * (size_t)t;
+    return r->e->skin[v[0]] && r->e->skin[v[1]] && r->e->skin[v[2]] &&
+           r->e->skin[v[3]];
+}
+
+static double raw_quality(const dl_space *s, int32_t t)
+{
     const int32_t *v = dl_tri_tets(s->tri) + 4 * (size_t)t;
     const double *x = dl_tri_xyz(s->tri);
     return dl_tet_min_dihedral(x + 3 * (size_t)v[0], x + 3 * (size_t)v[1],
                                x + 3 * (size_t)v[2], x + 3 * (size_t)v[3]);
 }
 
-static int mark_hull_vertices(repair *r)
+static double slot_quality(const repair *r, int32_t t)
+{
+    const dl_space *s = &r->e->sp;
+    if (!dl_space_kept(s, t) || (r->e->skin != NULL && in_skin(r, t)))
+        return 90.0;
+    return raw_quality(s, t);
+}
+
+static int mark_skin(repair *r, double thr)
 {
     const dl_tri *t = r->e->sp.tri;
     if (r->e->sp.periodic)
         return DL_OK;
-    r->hullv = calloc((size_t)dl_tri_npoints(t) + 1, 1);
-    if (r->hullv == NULL)
+    int32_t ns = dl_tri_nslots(t);
+    r->e->skin = calloc((size_t)dl_tri_npoints(t) + 1, 1);
+    uint8_t *seen = calloc((size_t)ns + 1, 1);
+    int32_t *stack = malloc(((size_t)ns + 1) * sizeof *stack);
+    if (r->e->skin == NULL || seen == NULL || stack == NULL) {
+        free(seen);
+        free(stack);
         return DL_ENOMEM;
-    const int32_t *tv = dl_tri_tets(t);
-    for (int32_t s = 0; s < dl_tri_nslots(t); s++) {
-        const int32_t *v = tv + 4 * (size_t)s;
-        if (v[0] == DL_DEAD)
-            continue;
-        if (v[0] == DL_VINF || v[1] == DL_VINF || v[2] == DL_VINF ||
-            v[3] == DL_VINF)
-            for (int i = 0; i < 4; i++)
-                if (v[i] >= 0)
-                    r->hullv[v[i]] = 1;
     }
+    const int32_t *tv = dl_tri_tets(t), *nb = dl_tri_nbrs(t);
+    int32_t top = 0;
+    for (int32_t s = 0; s < ns; s++)
+        if (dl_space_kept(&r->e->sp, s) && hull_face(t, s)) {
+            seen[s] = 1;
+            stack[top++] = s;
+        }
+    while (top > 0) {
+        int32_t s = stack[--top];
+        if (!hull_face(t, s) && raw_quality(&r->e->sp, s) >= thr)
+            continue;
+        for (int i = 0; i < 4; i++) {
+            int32_t v = tv[4 * (size_t)s + i], m = nb[4 * (size_t)s + i] >> 2;
+            r->e->skin[v] = 1;
+            if (!seen[m] && dl_space_kept(&r->e->sp, m)) {
+                seen[m] = 1;
+                stack[top++] = m;
+            }
+        }
+    }
+    free(seen);
+    free(stack);
     return DL_OK;
 }
 
@@ -311,11 +341,13 @@ static int run_round(repair *r, double thr, int32_t *moves, double *gmin)
  * little above the current worst, raised while the worst keeps rising. */
 int dl_repair_run(dl_engine *e)
 {
-    repair r = {e, NULL, 0, {{0}}, 0, NULL};
+    repair r = {e, NULL, 0, {{0}}, 0};
     dl_candidates(r.cand);
     int rc = grow_cache(&r);
     if (rc == DL_OK)
-        rc = mark_hull_vertices(&r);
+        rc = mark_skin(&r, e->opt->target_dihedral > 0
+                                   ? e->opt->target_dihedral
+                                   : SKIN_DIHEDRAL);
     for (int32_t s = 0; rc == DL_OK && s < dl_tri_nslots(e->sp.tri); s++)
         r.q[s] = slot_quality(&r, s);
     double target = e->opt->target_dihedral;
@@ -342,6 +374,5 @@ int dl_repair_run(dl_engine *e)
             break; /* each round rotates the candidates: give it a few */
     }
     free(r.q);
-    free(r.hullv);
-    return rc;
+        return rc;
 }

@@ -17,7 +17,8 @@
 #define NEAR_REL 1e-12     /* near-duplicate distance, relative */
 #define CELL_MAX_KEY 0x1p50 /* grid keys stay far inside int64 */
 
-/* Range, finiteness and, for periodic sets, the box. */
+/* Finiteness, DL_COORD_MIN <= |x| <= DL_COORD_MAX for nonzero x (the
+ * predicates' range, predicates.h) and, for periodic sets, the box. */
 static int check_coords(const double *xyz, int32_t np, int periodic,
                         const double *box, dl_err *err)
 {
@@ -31,6 +32,11 @@ static int check_coords(const double *xyz, int32_t np, int periodic,
             return dl_err_set(err, DL_EINPUT, "points[%d][%d] = %.17g: beyond "
                               "the coordinate limit %g", p, j, x,
                               DL_COORD_MAX);
+        /* the exact predicates need it: smaller products can underflow */
+        if (x != 0.0 && fabs(x) < DL_COORD_MIN)
+            return dl_err_set(err, DL_EINPUT, "points[%d][%d] = %.17g: "
+                              "nonzero but below %g in magnitude (use 0)",
+                              p, j, x, DL_COORD_MIN);
         if (periodic && !(x >= 0.0 && x < box[j]))
             return dl_err_set(err, DL_EINPUT, "points[%d][%d] = %.17g: outside "
                               "the periodic box [0, %.17g)", p, j, x, box[j]);

@@ -1,0 +1,144 @@
+/* peel.c: peeling the slivers that the perturbation pushed to the boundary
+ * of a bounded set (the paper: "the remaining slivers migrate to the
+ * boundary where they can be peeled off").
+ * A bad tet is peeled when it touches the current boundary: by a face, or
+ * with all four vertices on it (flat tets of the skin between the convex hull
+ * and the outer layer of points often touch it only that way; the repair's
+ * skin vertices count as boundary from the start, so that what the repair
+ * left to peeling is peeled). Each peel
+ * exposes more faces and vertices, so the boundary moves in until every tet
+ * that touches it is good. The order is a FIFO from slot order, so the
+ * result is deterministic. */
+#include <stdlib.h>
+
+#include "engine_internal.h"
+#include "quality.h"
+
+typedef struct peeler {
+    const dl_space *s;
+    uint8_t *skip;      /* per slot: peeled */
+    uint8_t *bvert;     /* per vertex: on the current boundary */
+    uint8_t *queued;    /* per slot */
+    int32_t *ring;      /* FIFO of slots, capacity ns + 1 */
+    int32_t cap, head, count;
+    double thr;
+} peeler;
+
+static double tet_q(const dl_space *s, int32_t t)
+{
+    const int32_t *v = dl_tri_tets(s->tri) + 4 * (size_t)t;
+    const double *x = dl_tri_xyz(s->tri);
+    return dl_tet_min_dihedral(x + 3 * (size_t)v[0], x + 3 * (size_t)v[1],
+                               x + 3 * (size_t)v[2], x + 3 * (size_t)v[3]);
+}
+
+static int face_exposed(const peeler *p, int32_t t)
+{
+    const int32_t *nb = dl_tri_nbrs(p->s->tri);
+    for (int i = 0; i < 4; i++) {
+        int32_t m = nb[4 * (size_t)t + i] >> 2;
+        if (p->skip[m] || !dl_space_kept(p->s, m))
+            return 1;
+    }
+    return 0;
+}
+
+static int touches_boundary(const peeler *p, int32_t t)
+{
+    const int32_t *v = dl_tri_tets(p->s->tri) + 4 * (size_t)t;
+    return face_exposed(p, t) || (p->bvert[v[0]] && p->bvert[v[1]] &&
+                                  p->bvert[v[2]] && p->bvert[v[3]]);
+}
+
+static void enqueue(peeler *p, int32_t t)
+{
+    if (p->skip[t] || p->queued[t] || !dl_space_kept(p->s, t))
+        return;
+    p->ring[(p->head + p->count) % p->cap] = t;
+    p->count++;
+    p->queued[t] = 1;
+}
+
+/* v joins the boundary: the tets around it may now touch it. */
+static void expose_vertex(peeler *p, int32_t v)
+{
+    if (p->bvert[v])
+        return;
+    p->bvert[v] = 1;
+    int32_t star[512];
+    int n = dl_tri_star(p->s->tri, v, star, 512);
+    if (n < 0)
+        n = n == -(1 << 30) ? 0 : 512;
+    for (int k = 0; k < n; k++)
+        enqueue(p, star[k]);
+}
+
+static void peel_one(peeler *p, int32_t t)
+{
+    const int32_t *tv = dl_tri_tets(p->s->tri) + 4 * (size_t)t;
+    const int32_t *nb = dl_tri_nbrs(p->s->tri);
+    p->skip[t] = 1;
+    for (int i = 0; i < 4; i++)
+        enqueue(p, nb[4 * (size_t)t + i] >> 2);
+    for (int i = 0; i < 4; i++)
+        expose_vertex(p, tv[i]);
+}
+
+/* The worst tet away from the boundary. */
+static double interior_min(const peeler *p)
+{
+    double m = 90;
+    for (int32_t t = 0; t < dl_tri_nslots(p->s->tri); t++)
+        if (dl_space_kept(p->s, t) && !face_exposed(p, t)) {
+            double q = tet_q(p->s, t);
+            if (q < m)
+                m = q;
+        }
+    return m;
+}
+
+int dl_peel(const dl_space *s, double thr, const uint8_t *skin,
+            uint8_t *skip, int32_t *npeeled)
+{
+    int32_t ns = dl_tri_nslots(s->tri);
+    peeler p = {s, skip, NULL, NULL, NULL, ns + 1, 0, 0, thr};
+    p.bvert = calloc((size_t)dl_tri_npoints(s->tri) + 1, 1);
+    p.queued = calloc((size_t)ns + 1, 1);
+    p.ring = malloc(((size_t)ns + 1) * sizeof *p.ring);
+    int rc = DL_ENOMEM;
+    if (p.bvert == NULL || p.queued == NULL || p.ring == NULL)
+        goto done;
+    if (p.thr <= 0)
+        p.thr = interior_min(&p);
+    for (int32_t v = 0; skin != NULL && v < dl_tri_npoints(s->tri); v++)
+        p.bvert[v] = skin[v];
+    const int32_t *tv = dl_tri_tets(s->tri), *nb = dl_tri_nbrs(s->tri);
+    for (int32_t t = 0; t < ns; t++) {
+        if (!dl_space_kept(s, t))
+            continue;
+        for (int i = 0; i < 4; i++)
+            if (!dl_space_kept(s, nb[4 * (size_t)t + i] >> 2))
+                for (int j = 0; j < 3; j++)
+                    p.bvert[tv[4 * (size_t)t + DL_FACE[i][j]]] = 1;
+        if (touches_boundary(&p, t))
+            enqueue(&p, t);
+    }
+    int32_t peeled = 0;
+    while (p.count > 0) {
+        int32_t t = p.ring[p.head];
+        p.head = (p.head + 1) % p.cap;
+        p.count--;
+        p.queued[t] = 0;
+        if (skip[t] || !touches_boundary(&p, t) || tet_q(s, t) >= p.thr)
+            continue;
+        peel_one(&p, t);
+        peeled++;
+    }
+    *npeeled = peeled;
+    rc = DL_OK;
+done:
+    free(p.bvert);
+    free(p.queued);
+    free(p.ring);
+    return rc;
+}

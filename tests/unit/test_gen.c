@@ -1,0 +1,475 @@
+/* test_gen.c: deterministic point generators (gen.h). Oracles: brute-force
+ * nearest cubes, brute-force and cell-grid distances of our own, and
+ * counting; nothing here knows the generators' internal radius. */
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+#include <time.h>
+
+#include "gen.h"
+#include "testhelp.h"
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static int gen(dl_gen_kind kind, int64_t n, double jitter, int periodic,
+               uint64_t seed, double **xyz, int32_t *np)
+{
+    dl_err err = { 0 };
+    int rc = dl_gen_points(kind, n, jitter, periodic, seed, xyz, np, &err);
+    CHECK(rc == DL_OK, "gen kind %d n %lld: %s", (int)kind, (long long)n,
+          err.msg);
+    return rc;
+}
+
+static void test_parse(void)
+{
+    static const char *names[] = { "grid", "jittered", "poisson", "uniform" };
+    static const dl_gen_kind kinds[] = { DL_GEN_GRID, DL_GEN_JITTERED,
+                                         DL_GEN_POISSON, DL_GEN_UNIFORM };
+    for (int i = 0; i < 4; i++) {
+        dl_gen_kind k = (dl_gen_kind)-1;
+        CHECK(dl_gen_kind_parse(names[i], &k, NULL) == DL_OK && k == kinds[i],
+              "parse %s", names[i]);
+    }
+    const char *bad[] = { "Grid", "", "poisson ", "gridx", "blue-noise" };
+    for (int i = 0; i < 5; i++) {
+        dl_err err = { 0 };
+        dl_gen_kind k;
+        CHECK(dl_gen_kind_parse(bad[i], &k, &err) == DL_EINPUT
+              && err.code == DL_EINPUT && strstr(err.msg, "unknown") != NULL,
+              "parse '%s': %s", bad[i], err.msg);
+    }
+    dl_err err = { 0 };
+    dl_gen_kind k;
+    CHECK(dl_gen_kind_parse(NULL, &k, &err) == DL_EINPUT, "parse NULL");
+}
+
+static void expect_input_error(dl_gen_kind kind, int64_t n, double jitter,
+                               const char *word)
+{
+    dl_err err = { 0 };
+    double *xyz = (double *)&err; /* must be reset to NULL */
+    int32_t np = 77;
+    int rc = dl_gen_points(kind, n, jitter, 0, 1, &xyz, &np, &err);
+    CHECK(rc == DL_EINPUT && err.code == DL_EINPUT
+          && strstr(err.msg, word) != NULL && xyz == NULL && np == 0,
+          "kind %d n %lld jitter %g: rc %d msg '%s'", (int)kind,
+          (long long)n, jitter, rc, err.msg);
+}
+
+static void test_bad_args(void)
+{
+    expect_input_error(DL_GEN_UNIFORM, 0, 0.3, "n = 0");
+    expect_input_error(DL_GEN_POISSON, -5, 0.3, "n = -5");
+    expect_input_error(DL_GEN_GRID, (int64_t)1 << 31, 0.3, "n = ");
+    expect_input_error(DL_GEN_JITTERED, 100, 0.7, "jitter = 0.69999");
+    expect_input_error(DL_GEN_JITTERED, 100, -0.1, "jitter");
+    expect_input_error(DL_GEN_JITTERED, 100, NAN, "jitter");
+    expect_input_error((dl_gen_kind)99, 100, 0.3, "kind");
+}
+
+/* The k with k^3 closest to n, by search. */
+static int64_t brute_cube(int64_t n)
+{
+    int64_t best = 1;
+    for (int64_t k = 1; (k - 1) * (k - 1) * (k - 1) <= n; k++)
+        if (llabs(k * k * k - n) < llabs(best * best * best - n))
+            best = k;
+    return best;
+}
+
+/* Each point's cell along one axis (a point moved by at most half a cell
+ * stays in its own), and its offset from the cell centre in cells. */
+static int64_t cell_of(double x, int64_t k, double *dev)
+{
+    double t = x * (double)k;
+    int64_t c = (int64_t)floor(t);
+    c = c >= k ? k - 1 : c;
+    *dev = t - 0.5 - (double)c;
+    return c;
+}
+
+static void check_grid_like(const double *xyz, int32_t np, int64_t k,
+                            double jitter, int periodic, const char *what)
+{
+    CHECK(np == k * k * k, "%s: %d points, want %lld", what, (int)np,
+          (long long)(k * k * k));
+    char *seen = calloc((size_t)(k * k * k), 1);
+    int64_t bad_dev = 0, dup = 0, out = 0;
+    double maxdev = 0;
+    for (int32_t p = 0; p < np; p++) {
+        int64_t c[3];
+        for (int j = 0; j < 3; j++) {
+            double x = xyz[3 * (int64_t)p + j], dev;
+            if (periodic ? !(x >= 0.0 && x < 1.0 && !signbit(x))
+                         : !(x >= 0.0 && x <= 1.0))
+                out++;
+            c[j] = cell_of(x, k, &dev);
+            if (c[j] < 0 || c[j] >= k)
+                c[j] = 0, out++;
+            if (fabs(dev) > jitter * (1 + 1e-9) + 1e-9)
+                bad_dev++;
+            maxdev = fabs(dev) > maxdev ? fabs(dev) : maxdev;
+        }
+        int64_t id = (c[2] * k + c[1]) * k + c[0];
+        if (seen[id]++)
+            dup++;
+    }
+    CHECK(out == 0, "%s: %lld coordinates out of range", what,
+          (long long)out);
+    CHECK(bad_dev == 0, "%s: %lld displacements beyond jitter %g", what,
+          (long long)bad_dev, jitter);
+    CHECK(dup == 0, "%s: %lld cells hit twice", what, (long long)dup);
+    if (jitter > 0 && np >= 1000)
+        CHECK(maxdev > 0.9 * jitter, "%s: largest displacement %g of %g",
+              what, maxdev, jitter);
+    free(seen);
+}
+
+static void test_grid(void)
+{
+    const int64_t ns[] = { 1, 2, 7, 8, 9, 27, 63, 64, 1000, 1001, 1400,
+                           1500, 4913 };
+    for (int i = 0; i < (int)(sizeof ns / sizeof ns[0]); i++) {
+        double *xyz;
+        int32_t np;
+        if (gen(DL_GEN_GRID, ns[i], 0.3, 0, 1, &xyz, &np) != DL_OK)
+            continue;
+        int64_t k = brute_cube(ns[i]);
+        char what[48];
+        snprintf(what, sizeof what, "grid n=%lld", (long long)ns[i]);
+        check_grid_like(xyz, np, k, 0.0, 0, what);
+        /* centres exactly: (i + 0.5) / k */
+        int64_t inexact = 0;
+        for (int64_t q = 0; q < 3 * (int64_t)np; q++) {
+            double t = xyz[q] * (double)k - 0.5;
+            inexact += xyz[q] != (floor(t + 0.5) + 0.5) / (double)k;
+        }
+        CHECK(inexact == 0, "%s: %lld coordinates off centre", what,
+              (long long)inexact);
+        free(xyz);
+    }
+}
+
+static void test_jittered(void)
+{
+    const double jit[] = { 0.0, 0.3, 0.5 };
+    for (int per = 0; per <= 1; per++)
+        for (int i = 0; i < 3; i++) {
+            double *xyz;
+            int32_t np;
+            if (gen(DL_GEN_JITTERED, 3375, jit[i], per, 42, &xyz, &np))
+                continue;
+            char what[64];
+            snprintf(what, sizeof what, "jittered %g %s", jit[i],
+                     per ? "periodic" : "bounded");
+            check_grid_like(xyz, np, 15, jit[i], per, what);
+            double mean = 0;
+            for (int64_t q = 0; q < 3 * (int64_t)np; q++)
+                mean += xyz[q] * 15.0 - 0.5 - floor(xyz[q] * 15.0);
+            mean /= 3.0 * np;
+            CHECK(fabs(mean) < 0.05, "%s: mean displacement %g cells", what,
+                  mean);
+            free(xyz);
+        }
+    /* a large periodic set at the widest jitter stays strictly below 1 */
+    double *xyz;
+    int32_t np;
+    if (gen(DL_GEN_JITTERED, 216000, 0.5, 1, 7, &xyz, &np) == DL_OK) {
+        check_grid_like(xyz, np, 60, 0.5, 1, "jittered 0.5 periodic 60^3");
+        free(xyz);
+    }
+}
+
+static void test_uniform(void)
+{
+    for (int per = 0; per <= 1; per++) {
+        double *xyz;
+        int32_t np;
+        if (gen(DL_GEN_UNIFORM, 100000, 0.3, per, 3, &xyz, &np))
+            continue;
+        CHECK(np == 100000, "uniform: %d points", (int)np);
+        int64_t out = 0, oct[8] = { 0 };
+        double mean = 0;
+        for (int32_t p = 0; p < np; p++) {
+            int o = 0;
+            for (int j = 0; j < 3; j++) {
+                double x = xyz[3 * (int64_t)p + j];
+                out += !(x >= 0.0 && x < 1.0);
+                mean += x;
+                o |= (x >= 0.5) << j;
+            }
+            oct[o]++;
+        }
+        CHECK(out == 0, "uniform: %lld out of [0, 1)", (long long)out);
+        CHECK(fabs(mean / (3.0 * np) - 0.5) < 0.005, "uniform mean %g",
+              mean / (3.0 * np));
+        for (int o = 0; o < 8; o++)
+            CHECK(llabs(oct[o] - np / 8) < 600, "octant %d holds %lld", o,
+                  (long long)oct[o]);
+        free(xyz);
+    }
+}
+
+static void test_determinism(void)
+{
+    const dl_gen_kind kinds[] = { DL_GEN_GRID, DL_GEN_JITTERED,
+                                  DL_GEN_POISSON, DL_GEN_UNIFORM };
+    for (int i = 0; i < 4; i++)
+        for (int per = 0; per <= 1; per++) {
+            double *a, *b, *c;
+            int32_t na, nb, nc;
+            if (gen(kinds[i], 3000, 0.3, per, 11, &a, &na))
+                continue;
+            if (gen(kinds[i], 3000, 0.3, per, 11, &b, &nb)) {
+                free(a);
+                continue;
+            }
+            if (gen(kinds[i], 3000, 0.3, per, 12, &c, &nc)) {
+                free(a);
+                free(b);
+                continue;
+            }
+            CHECK(na == nb && memcmp(a, b, 3 * sizeof *a * (size_t)na) == 0,
+                  "kind %d periodic %d: same seed, different points", i, per);
+            int same = na == nc
+                       && memcmp(a, c, 3 * sizeof *a * (size_t)na) == 0;
+            if (kinds[i] == DL_GEN_GRID)
+                CHECK(same, "grid depends on the seed");
+            else
+                CHECK(!same, "kind %d periodic %d: seeds 11 and 12 give the "
+                      "same points", i, per);
+            free(a);
+            free(b);
+            free(c);
+        }
+}
+
+/* A cell grid of the points for nearest-point queries (cells of side
+ * >= reach, so the 27 cells around a query hold every point within reach). */
+typedef struct nn {
+    const double *xyz;
+    int periodic, g;
+    int32_t *head, *next;
+} nn;
+
+static int nn_cell(const nn *t, double x)
+{
+    int c = (int)floor(x * t->g);
+    return c < 0 ? 0 : c >= t->g ? t->g - 1 : c;
+}
+
+static void nn_build(nn *t, const double *xyz, int32_t np, int periodic,
+                     double reach)
+{
+    t->xyz = xyz;
+    t->periodic = periodic;
+    t->g = (int)floor(1.0 / reach);
+    t->g = t->g < 1 ? 1 : t->g > 200 ? 200 : t->g;
+    t->head = malloc(sizeof *t->head * (size_t)t->g * t->g * t->g);
+    t->next = malloc(sizeof *t->next * (size_t)np);
+    for (int i = 0; i < t->g * t->g * t->g; i++)
+        t->head[i] = -1;
+    for (int32_t p = 0; p < np; p++) {
+        const double *x = xyz + 3 * (int64_t)p;
+        int id = (nn_cell(t, x[2]) * t->g + nn_cell(t, x[1])) * t->g
+                 + nn_cell(t, x[0]);
+        t->next[p] = t->head[id];
+        t->head[id] = p;
+    }
+}
+
+static double pair_d2(const double *a, const double *b, int periodic)
+{
+    double s = 0;
+    for (int j = 0; j < 3; j++) {
+        double d = a[j] - b[j];
+        if (periodic)
+            d -= round(d);
+        s += d * d;
+    }
+    return s;
+}
+
+/* Distance from q to the nearest point other than skip (within reach of
+ * the grid; returns 1e9 when none is that close). */
+static double nn_query(const nn *t, const double *q, int32_t skip)
+{
+    double best = 1e18;
+    int c[3] = { nn_cell(t, q[0]), nn_cell(t, q[1]), nn_cell(t, q[2]) };
+    for (int dz = -1; dz <= 1; dz++)
+        for (int dy = -1; dy <= 1; dy++)
+            for (int dx = -1; dx <= 1; dx++) {
+                int u[3] = { c[0] + dx, c[1] + dy, c[2] + dz }, ok = 1;
+                for (int j = 0; j < 3; j++) {
+                    if (t->periodic)
+                        u[j] = (u[j] + t->g) % t->g;
+                    else if (u[j] < 0 || u[j] >= t->g)
+                        ok = 0;
+                }
+                if (!ok)
+                    continue;
+                for (int32_t p = t->head[(u[2] * t->g + u[1]) * t->g + u[0]];
+                     p >= 0; p = t->next[p]) {
+                    if (p == skip)
+                        continue;
+                    double d2 = pair_d2(q, t->xyz + 3 * (int64_t)p,
+                                        t->periodic);
+                    best = d2 < best ? d2 : best;
+                }
+            }
+    return sqrt(best);
+}
+
+static void nn_free(nn *t)
+{
+    free(t->head);
+    free(t->next);
+}
+
+static double brute_min_dist(const double *xyz, int32_t np, int periodic)
+{
+    double best = 1e18;
+    for (int32_t a = 0; a < np; a++)
+        for (int32_t b = a + 1; b < np; b++) {
+            double d2 = pair_d2(xyz + 3 * (int64_t)a, xyz + 3 * (int64_t)b,
+                                periodic);
+            best = d2 < best ? d2 : best;
+        }
+    return sqrt(best);
+}
+
+static void check_range(const double *xyz, int32_t np, int periodic,
+                        const char *what)
+{
+    int64_t out = 0;
+    for (int64_t q = 0; q < 3 * (int64_t)np; q++) {
+        double x = xyz[q];
+        out += periodic ? !(x >= 0.0 && x < 1.0 && !signbit(x))
+                        : !(x >= 0.0 && x <= 1.0);
+    }
+    CHECK(out == 0, "%s: %lld coordinates out of range", what,
+          (long long)out);
+}
+
+/* Well spaced: the closest pair is a fair fraction of the mean spacing,
+ * and almost no location is much farther than that from the set (the
+ * sampler leaves no room for another disk, save tiny voids). */
+static void check_poisson(int64_t n, int periodic, int brute)
+{
+    double *xyz;
+    int32_t np;
+    char what[64];
+    snprintf(what, sizeof what, "poisson n=%lld %s", (long long)n,
+             periodic ? "periodic" : "bounded");
+    if (gen(DL_GEN_POISSON, n, 0.3, periodic, 5, &xyz, &np))
+        return;
+    CHECK(np <= n && np >= 0.95 * (double)n, "%s: %d points", what, (int)np);
+    check_range(xyz, np, periodic, what);
+    double spacing = cbrt(1.0 / (double)n), dmin;
+    nn t;
+    nn_build(&t, xyz, np, periodic, 2.0 * spacing);
+    if (brute) {
+        dmin = brute_min_dist(xyz, np, periodic);
+    } else {
+        dmin = 1e18;
+        for (int32_t p = 0; p < np; p++) {
+            double d = nn_query(&t, xyz + 3 * (int64_t)p, p);
+            dmin = d < dmin ? d : dmin;
+        }
+    }
+    CHECK(dmin >= 0.8 * spacing, "%s: closest pair %g, spacing %g", what,
+          dmin, spacing);
+    uint64_t s = 99;
+    int probes = 20000, far = 0;
+    double worst = 0;
+    for (int k = 0; k < probes; k++) {
+        double q[3];
+        for (int j = 0; j < 3; j++) {
+            s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+            q[j] = (double)(s >> 11) * 0x1p-53;
+        }
+        double d = nn_query(&t, q, -1) / dmin;
+        far += d > 1.05;
+        worst = d > worst ? d : worst;
+    }
+    CHECK(far <= probes / 100, "%s: %d of %d probes farther than 1.05 "
+          "dmin", what, far, probes);
+    CHECK(worst <= 1.3, "%s: a probe %g dmin away from every point", what,
+          worst);
+    nn_free(&t);
+    free(xyz);
+}
+
+static void test_poisson(void)
+{
+    check_poisson(2000, 0, 1);
+    check_poisson(2000, 1, 1);
+    check_poisson(test_fast() ? 20000 : 100000, 0, 0);
+    check_poisson(test_fast() ? 20000 : 100000, 1, 0);
+    /* small requests still give a usable set */
+    for (int64_t n = 4; n <= 64; n *= 2) {
+        double *xyz;
+        int32_t np;
+        if (gen(DL_GEN_POISSON, n, 0.3, 1, 1, &xyz, &np) == DL_OK) {
+            CHECK(np >= 1 && np <= n, "poisson n=%lld: %d points",
+                  (long long)n, (int)np);
+            check_range(xyz, np, 1, "small poisson");
+            free(xyz);
+        }
+    }
+    /* periodic sets wrap: as many points hug one face as the opposite */
+    double *xyz;
+    int32_t np;
+    if (gen(DL_GEN_POISSON, 20000, 0.3, 1, 8, &xyz, &np) == DL_OK) {
+        int lo = 0, hi = 0;
+        for (int32_t p = 0; p < np; p++) {
+            lo += xyz[3 * (int64_t)p] < 0.02;
+            hi += xyz[3 * (int64_t)p] >= 0.98;
+        }
+        CHECK(abs(lo - hi) < 120 && lo > 250, "periodic faces: %d near 0, "
+              "%d near 1", lo, hi);
+        free(xyz);
+    }
+}
+
+/* Prints the time of a large Poisson set (not asserted: the machine may be
+ * shared); sanitizer builds time a smaller one. */
+static void test_timing(void)
+{
+#if defined(__SANITIZE_ADDRESS__)
+    const int64_t n = 200000;
+#else
+    const int64_t n = 1000000;
+#endif
+    if (test_fast())
+        return;
+    double *xyz;
+    int32_t np;
+    double t0 = now();
+    clock_t c0 = clock();
+    if (gen(DL_GEN_POISSON, n, 0.3, 1, 1, &xyz, &np) != DL_OK)
+        return;
+    printf("poisson %lld periodic: %d points in %.2f s (%.2f s cpu)\n",
+           (long long)n, (int)np, now() - t0,
+           (double)(clock() - c0) / CLOCKS_PER_SEC);
+    free(xyz);
+}
+
+int main(void)
+{
+    test_parse();
+    test_bad_args();
+    test_grid();
+    test_jittered();
+    test_uniform();
+    test_determinism();
+    test_poisson();
+    test_timing();
+    TEST_REPORT("test_gen");
+}
