@@ -128,7 +128,7 @@ static void put_quality(FILE *f, const dl_quality *q, const char *pad)
     fprintf(f, "},\n%s\"histograms\": {\n", pad);
     put_hist(f, "min_dihedral", 90.0 / DL_HIST_DIHEDRAL, q->hist_dihedral,
              DL_HIST_DIHEDRAL, pad, 0);
-    put_hist(f, "sigma_normalized", 1.0 / DL_HIST_SIGMA, q->hist_sigma,
+    put_hist(f, "sigma_normalized", DL_HIST_SIGMA_WIDTH, q->hist_sigma,
              DL_HIST_SIGMA, pad, 0);
     put_hist(f, "radius_edge", 5.0 / DL_HIST_RHO, q->hist_rho, DL_HIST_RHO,
              pad, 1);
@@ -153,9 +153,10 @@ static void put_summary(FILE *f, const dl_result *r)
     put_double(f, r->max_impact_used);
     fprintf(f, ",\n  \"moved_points\": %d,\n  \"peeled\": %d,\n"
             "  \"repair_rounds\": %d,\n  \"repair_moves\": %d,\n"
+            "  \"repair_stopped\": \"%s\",\n"
             "  \"threads\": %d,\n  \"timings\": {", (int)r->n_moved,
             (int)r->n_peeled, (int)r->repair_rounds, (int)r->repair_moves,
-            r->threads);
+            r->repair_stop ? r->repair_stop : "none", r->threads);
     for (int i = 0; i < DL_N_PHASES; i++) {
         fprintf(f, "\"%s\": ", dl_phase_name(i));
         put_double(f, r->seconds[i]);

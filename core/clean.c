@@ -215,8 +215,9 @@ static int run_phases(run *r, const double *xyz)
     dl_engine *e = &r->e;
     const dl_options *o = e->opt;
     dl_err *err = e->err;
-    int rc = dl_space_build(&e->sp, xyz, e->n, o->periodic, o->box, o->seed,
-                            err);
+    /* seed 1, as dl_delaunay: quality.before is then the quality of
+     * dl_delaunay of the same points, to the last bit */
+    int rc = dl_space_build(&e->sp, xyz, e->n, o->periodic, o->box, 1, err);
     e->sp.label = r->perm;
     if (rc != DL_OK)
         return rc;
@@ -298,6 +299,7 @@ int dl_clean(const double *xyz, int32_t np, const dl_options *opt,
     res->threads = e->threads;
     res->repair_rounds = e->repair_rounds;
     res->repair_moves = e->repair_moves;
+    res->repair_stop = e->repair_stop ? e->repair_stop : "none";
     res->seconds_total = dl_engine_now() - e->t_start;
     dl_space_free(&e->sp);
     free(e->cur);

@@ -25,11 +25,11 @@ typedef struct dl_options {
                                default 0.2 */
     double target_dihedral; /* degrees; stop repairing when every tet reaches
                                it; 0 (default): as high as time_limit allows */
-    double time_limit;      /* seconds for the whole run, default 60; the
-                               repair phase stops when it is reached. The run
-                               stays deterministic: the limit is checked only
-                               between repair rounds, and the number of rounds
-                               done is reported */
+    double time_limit;      /* seconds for the whole run, default 60, 0 for
+                               none; the repair stops when it is reached.
+                               Output is deterministic (same bits for any
+                               thread count) unless the run stops on this
+                               limit, which the result reports */
     uint64_t seed;          /* seeds the insertion order and candidate set */
     int threads;            /* 0 (default): all cores */
     int peel;               /* bounded sets: 1 peel hull slivers (default),
@@ -60,6 +60,11 @@ typedef struct dl_result {
     int32_t n_peeled;        /* hull tets removed by peeling */
     int32_t repair_rounds;   /* repair rounds run */
     int32_t repair_moves;    /* accepted repair moves */
+    const char *repair_stop; /* why the repair stopped (static string):
+                                "target" reached, "converged" (no progress
+                                in 5 rounds or no move left), "time_limit",
+                                or "none" (max_impact 0). Only "time_limit"
+                                makes the output depend on the machine. */
     int threads;             /* threads actually used */
     double seconds[DL_N_PHASES]; /* wall time per phase */
     double seconds_total;

@@ -19,6 +19,7 @@ typedef struct dl_engine {
     double t_start;       /* wall clock at the start, seconds */
     dl_space sp;          /* the triangulation of cur */
     int32_t repair_rounds, repair_moves;
+    const char *repair_stop; /* see dl_result */
     uint8_t *skin;        /* bounded: per vertex, in the skin (repair.c);
                              the repair leaves it to peeling */
     dl_err *err;

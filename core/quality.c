@@ -235,7 +235,7 @@ void dl_quality_add(dl_quality *q, const dl_tetq *t)
         if (t->min_dihedral < dl_quality_threshold(i))
             q->below[i]++;
     q->hist_dihedral[bin_of(t->min_dihedral, 1.0, DL_HIST_DIHEDRAL)]++;
-    q->hist_sigma[bin_of(t->sigma_norm, (double)DL_HIST_SIGMA,
+    q->hist_sigma[bin_of(t->sigma_norm, 1.0 / DL_HIST_SIGMA_WIDTH,
                          DL_HIST_SIGMA)]++;
     q->hist_rho[bin_of(t->rho, 10.0, DL_HIST_RHO)]++;
 }

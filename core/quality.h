@@ -32,8 +32,12 @@ double dl_tet_min_dihedral(const double *a, const double *b, const double *c,
 
 /* Histogram layout, fixed so that reports can be compared. */
 #define DL_HIST_DIHEDRAL 90  /* min dihedral: 1-degree bins over [0, 90) */
-#define DL_HIST_SIGMA 50     /* sigma_norm: bins of 0.02 over [0, 1]; >1 in last */
+#define DL_HIST_SIGMA 50     /* sigma_norm: bins of 0.1 over [0, 5); >= 5 in
+                                last (a regular tet is 1; well-shaped tets
+                                with one short edge reach 2 to 4) */
+#define DL_HIST_SIGMA_WIDTH 0.1
 #define DL_HIST_RHO 50       /* rho: bins of 0.1 over [0, 5); >= 5 in last */
+#define DL_HIST_RHO_WIDTH 0.1
 #define DL_N_THRESHOLDS 4    /* counts of tets with min dihedral below these: */
 #define DL_THRESHOLDS {5.0, 10.0, 15.0, 20.0}
 

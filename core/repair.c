@@ -354,8 +354,11 @@ int dl_repair_run(dl_engine *e)
     int stalled = 0; /* rounds in a row that did not raise the worst tet */
     for (r.round = 0; rc == DL_OK && r.round < 1000; r.round++) {
         double gmin = current_min(&r), after;
-        if (target > 0 && gmin >= target)
+        e->repair_stop = "converged";
+        if (target > 0 && gmin >= target) {
+            e->repair_stop = "target";
             break;
+        }
         double thr = target > 0 ? target : gmin + 2.0;
         int32_t moves = 0;
         rc = run_round(&r, thr, &moves, &after);
@@ -367,8 +370,15 @@ int dl_repair_run(dl_engine *e)
             e->opt->progress(e->opt->progress_ctx, "repair",
                              target > 0 ? fmin(1.0, after / target) : 0.5))
             rc = DL_ECANCEL;
-        else if (moves == 0 || time_is_up(e))
+        else if (time_is_up(e)) {
+            e->repair_stop = "time_limit";
             break;
+        } else if (moves == 0)
+            break;
+        if (target > 0 && after >= target) {
+            e->repair_stop = "target";
+            break;
+        }
         stalled = after > gmin ? 0 : stalled + 1;
         if (stalled == 5)
             break; /* each round rotates the candidates: give it a few */
