@@ -46,7 +46,8 @@ DESLIVER   := $(BIN)/desliver
 
 .PHONY: all run test test-fast bench lint clean deps tests
 all: $(DESLIVER)
-	@mkdir -p bin && ln -sf ../$(DESLIVER) bin/desliver
+	@if [ "$(BUILD)" = build ]; then mkdir -p bin && \
+	  ln -sf ../$(DESLIVER) bin/desliver; fi
 
 $(BUILD)/%.o: %.c
 	@mkdir -p $(dir $@)

@@ -24,13 +24,6 @@ typedef struct peeler {
     double thr;
 } peeler;
 
-static double tet_q(const dl_space *s, int32_t t)
-{
-    const int32_t *v = dl_tri_tets(s->tri) + 4 * (size_t)t;
-    const double *x = dl_tri_xyz(s->tri);
-    return dl_tet_min_dihedral(x + 3 * (size_t)v[0], x + 3 * (size_t)v[1],
-                               x + 3 * (size_t)v[2], x + 3 * (size_t)v[3]);
-}
 
 static int face_exposed(const peeler *p, int32_t t)
 {
@@ -90,7 +83,7 @@ static double interior_min(const peeler *p)
     double m = 90;
     for (int32_t t = 0; t < dl_tri_nslots(p->s->tri); t++)
         if (dl_space_kept(p->s, t) && !face_exposed(p, t)) {
-            double q = tet_q(p->s, t);
+            double q = dl_space_min_dihedral(p->s, t);
             if (q < m)
                 m = q;
         }
@@ -129,7 +122,7 @@ int dl_peel(const dl_space *s, double thr, const uint8_t *skin,
         p.head = (p.head + 1) % p.cap;
         p.count--;
         p.queued[t] = 0;
-        if (skip[t] || !touches_boundary(&p, t) || tet_q(s, t) >= p.thr)
+        if (skip[t] || !touches_boundary(&p, t) || dl_space_min_dihedral(s, t) >= p.thr)
             continue;
         peel_one(&p, t);
         peeled++;

@@ -61,20 +61,13 @@ static int in_skin(const repair *r, int32_t t)
            r->e->skin[v[3]];
 }
 
-static double raw_quality(const dl_space *s, int32_t t)
-{
-    const int32_t *v = dl_tri_tets(s->tri) + 4 * (size_t)t;
-    const double *x = dl_tri_xyz(s->tri);
-    return dl_tet_min_dihedral(x + 3 * (size_t)v[0], x + 3 * (size_t)v[1],
-                               x + 3 * (size_t)v[2], x + 3 * (size_t)v[3]);
-}
 
 static double slot_quality(const repair *r, int32_t t)
 {
     const dl_space *s = &r->e->sp;
     if (!dl_space_kept(s, t) || (r->e->skin != NULL && in_skin(r, t)))
         return 90.0;
-    return raw_quality(s, t);
+    return dl_space_min_dihedral(s, t);
 }
 
 static int mark_skin(repair *r, double thr)
@@ -100,7 +93,7 @@ static int mark_skin(repair *r, double thr)
         }
     while (top > 0) {
         int32_t s = stack[--top];
-        if (!hull_face(t, s) && raw_quality(&r->e->sp, s) >= thr)
+        if (!hull_face(t, s) && dl_space_min_dihedral(&r->e->sp, s) >= thr)
             continue;
         for (int i = 0; i < 4; i++) {
             int32_t v = tv[4 * (size_t)s + i], m = nb[4 * (size_t)s + i] >> 2;

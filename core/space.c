@@ -5,6 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "quality.h"
+
 static int oom(dl_err *err)
 {
     return dl_err_set(err, DL_ENOMEM, "out of memory building the space");
@@ -135,6 +137,14 @@ int dl_space_canonical(const dl_space *s, int32_t t)
         if (label_of(s, s->orig[v[k]]) < label_of(s, s->orig[v[best]]))
             best = k;
     return v[best] < s->n;
+}
+
+double dl_space_min_dihedral(const dl_space *s, int32_t t)
+{
+    const int32_t *v = dl_tri_tets(s->tri) + 4 * (size_t)t;
+    const double *x = dl_tri_xyz(s->tri);
+    return dl_tet_min_dihedral(x + 3 * (size_t)v[0], x + 3 * (size_t)v[1],
+                               x + 3 * (size_t)v[2], x + 3 * (size_t)v[3]);
 }
 
 /* Circumcentre and squared radius in floating point (for the margin test,

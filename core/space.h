@@ -49,6 +49,10 @@ int dl_space_kept(const dl_space *s, int32_t t);
  * tet. [fails: none] */
 int dl_space_canonical(const dl_space *s, int32_t t);
 
+/* Smallest dihedral angle (degrees) of live finite tet slot t, from the
+ * current positions. [fails: none] */
+double dl_space_min_dihedral(const dl_space *s, int32_t t);
+
 /* A point has at most 7 copies (a corner of the cell), plus itself. */
 #define DL_MAX_COPIES 8
 
