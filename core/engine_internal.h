@@ -67,6 +67,10 @@ int dl_pass_run(dl_engine *e);
  * and keeps e->cur in step. [fails: oom|internal] */
 int dl_repair_run(dl_engine *e);
 
+/* Without a target, tets of a bounded set's skin below this many degrees
+ * are left to peeling (repair.c, peel.c). */
+#define DL_SKIN_DIHEDRAL 18.0
+
 /* Peeling (bounded sets): removes the bad tets at the boundary, and those
  * that the removal exposes, until none is left; skip[slot] marks them.
  * Vertices flagged in skin (may be NULL) count as boundary from the start.

@@ -12,7 +12,6 @@
 #include <stdlib.h>
 
 #include "engine_internal.h"
-#include "quality.h"
 
 typedef struct peeler {
     const dl_space *s;
@@ -77,17 +76,20 @@ static void peel_one(peeler *p, int32_t t)
         expose_vertex(p, tv[i]);
 }
 
-/* The worst tet away from the boundary. */
+/* The worst tet that does not touch the boundary (what the repair worked
+ * on), or the skin's bar when every tet touches it (a tiny set). */
 static double interior_min(const peeler *p)
 {
     double m = 90;
+    int any = 0;
     for (int32_t t = 0; t < dl_tri_nslots(p->s->tri); t++)
-        if (dl_space_kept(p->s, t) && !face_exposed(p, t)) {
+        if (dl_space_kept(p->s, t) && !touches_boundary(p, t)) {
             double q = dl_space_min_dihedral(p->s, t);
+            any = 1;
             if (q < m)
                 m = q;
         }
-    return m;
+    return any ? m : DL_SKIN_DIHEDRAL;
 }
 
 int dl_peel(const dl_space *s, double thr, const uint8_t *skin,
@@ -101,21 +103,19 @@ int dl_peel(const dl_space *s, double thr, const uint8_t *skin,
     int rc = DL_ENOMEM;
     if (p.bvert == NULL || p.queued == NULL || p.ring == NULL)
         goto done;
-    if (p.thr <= 0)
-        p.thr = interior_min(&p);
     for (int32_t v = 0; skin != NULL && v < dl_tri_npoints(s->tri); v++)
         p.bvert[v] = skin[v];
     const int32_t *tv = dl_tri_tets(s->tri), *nb = dl_tri_nbrs(s->tri);
-    for (int32_t t = 0; t < ns; t++) {
-        if (!dl_space_kept(s, t))
-            continue;
-        for (int i = 0; i < 4; i++)
+    for (int32_t t = 0; t < ns; t++)
+        for (int i = 0; dl_space_kept(s, t) && i < 4; i++)
             if (!dl_space_kept(s, nb[4 * (size_t)t + i] >> 2))
                 for (int j = 0; j < 3; j++)
                     p.bvert[tv[4 * (size_t)t + DL_FACE[i][j]]] = 1;
-        if (touches_boundary(&p, t))
+    if (p.thr <= 0)
+        p.thr = interior_min(&p);
+    for (int32_t t = 0; t < ns; t++)
+        if (dl_space_kept(s, t) && touches_boundary(&p, t))
             enqueue(&p, t);
-    }
     int32_t peeled = 0;
     while (p.count > 0) {
         int32_t t = p.ring[p.head];

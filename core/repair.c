@@ -12,7 +12,6 @@
 #include <string.h>
 
 #include "engine_internal.h"
-#include "quality.h"
 
 #define REPAIR_CAND 24   /* candidates tried per vertex per attempt */
 
@@ -37,7 +36,6 @@ typedef struct bad {
  * skin is found once, when the repair starts: the bad tets reachable from
  * the hull through bad tets; a tet counts as skin when it has a hull face or
  * all four of its vertices are skin vertices. */
-#define SKIN_DIHEDRAL 18.0
 
 static int hull_face(const dl_tri *tri, int32_t t)
 {
@@ -340,7 +338,7 @@ int dl_repair_run(dl_engine *e)
     if (rc == DL_OK)
         rc = mark_skin(&r, e->opt->target_dihedral > 0
                                    ? e->opt->target_dihedral
-                                   : SKIN_DIHEDRAL);
+                                   : DL_SKIN_DIHEDRAL);
     for (int32_t s = 0; rc == DL_OK && s < dl_tri_nslots(e->sp.tri); s++)
         r.q[s] = slot_quality(&r, s);
     double target = e->opt->target_dihedral;
