@@ -68,7 +68,8 @@ typedef struct graph {
 typedef struct graph_ctx {
     const dl_engine *e;
     graph *g;
-    int fill;        /* 0: count degrees, 1: write adjacency */
+    int32_t *tmp;    /* n * SLOT first neighbours */
+    int fill;        /* 0: find neighbours, 1: write the overflowing ones */
     int failed;      /* a star too large: set atomically by any thread */
 } graph_ctx;
 
@@ -114,17 +115,26 @@ static int neighbours(const dl_engine *e, int32_t p, int32_t *out, int cap)
     return n;
 }
 
+/* Neighbours are found once: the first SLOT go into a fixed slice per point,
+ * and only points with more (rare in well-spaced sets) are recomputed when
+ * the adjacency is written. */
+enum { SLOT = 32 };
+
 static void graph_task(void *arg, int32_t p)
 {
     graph_ctx *c = arg;
     enum { CAP = 4 * MAX_STAR };
     int32_t buf[CAP];
+    if (c->fill && c->g->start[p + 1] - c->g->start[p] <= SLOT)
+        return; /* copied from the slice already */
     int n = neighbours(c->e, p, buf, CAP);
     if (n < 0) {
         __atomic_store_n(&c->failed, 1, __ATOMIC_RELAXED);
         n = 0;
     }
     if (!c->fill) {
+        memcpy(c->tmp + (size_t)p * SLOT, buf,
+               (size_t)(n < SLOT ? n : SLOT) * sizeof *buf);
         c->g->start[p + 1] = n;
         return;
     }
@@ -134,17 +144,27 @@ static void graph_task(void *arg, int32_t p)
 static int build_graph(const dl_engine *e, graph *g)
 {
     g->start = calloc((size_t)e->n + 1, sizeof *g->start);
-    if (g->start == NULL)
+    int32_t *tmp = malloc((size_t)e->n * SLOT * sizeof *tmp + 1);
+    if (g->start == NULL || tmp == NULL) {
+        free(tmp);
         return DL_ENOMEM;
-    graph_ctx c = {e, g, 0, 0};
+    }
+    graph_ctx c = {e, g, tmp, 0, 0};
     dl_parallel_for(e->threads, e->n, graph_task, &c);
-    if (c.failed)
-        return DL_ENOMEM;
     for (int32_t i = 0; i < e->n; i++)
         g->start[i + 1] += g->start[i];
     g->adj = malloc((size_t)(g->start[e->n] + 1) * sizeof *g->adj);
-    if (g->adj == NULL)
+    if (g->adj == NULL || c.failed) {
+        free(tmp);
         return DL_ENOMEM;
+    }
+    for (int32_t i = 0; i < e->n; i++) {
+        int32_t d = g->start[i + 1] - g->start[i];
+        if (d <= SLOT)
+            memcpy(g->adj + g->start[i], tmp + (size_t)i * SLOT,
+                   (size_t)d * sizeof *tmp);
+    }
+    free(tmp);
     c.fill = 1;
     dl_parallel_for(e->threads, e->n, graph_task, &c);
     return c.failed ? DL_ENOMEM : DL_OK;
