@@ -412,37 +412,38 @@ static int32_t locate(dl_tri *t, const double *p, int32_t s)
 
 /* ---------- gluing new tets around an apex ---------- */
 
-static int edge_table(dl_tri *t, int32_t nfaces)
+/* Makes the edge table hold at least 4 * nfaces slots, all empty (-1), and
+ * returns the power of two to use: only as many slots as this cavity needs,
+ * so that probing stays within a few cache lines. */
+static int32_t edge_table(dl_tri *t, int32_t nfaces)
 {
-    int32_t need = 8;
+    int32_t need = 16;
     while (need < 4 * nfaces)
         need *= 2;
     if (need > t->ecap) {
         int64_t *k = realloc(t->ekey, (size_t)need * sizeof *k);
         if (k == NULL)
-            return DL_ENOMEM;
+            return -1;
         t->ekey = k;
         int32_t *v = realloc(t->eval, (size_t)need * sizeof *v);
         if (v == NULL)
-            return DL_ENOMEM;
+            return -1;
         t->eval = v;
         for (int32_t i = t->ecap; i < need; i++)
             t->ekey[i] = -1;
-        for (int32_t i = 0; i < t->ecap; i++)
-            t->ekey[i] = -1;
         t->ecap = need;
     }
-    return DL_OK;
+    return need;
 }
 
 /* The tets in t->fresh all have their apex at position 3 and faces 0..2
  * still unlinked: link them to each other by the edge each face shares. */
 static int glue_fresh(dl_tri *t)
 {
-    int rc = edge_table(t, 3 * t->fresh.n);
-    if (rc != DL_OK)
-        return rc;
-    uint32_t mask = (uint32_t)t->ecap - 1;
+    int32_t size = edge_table(t, 3 * t->fresh.n);
+    if (size < 0)
+        return DL_ENOMEM;
+    uint32_t mask = (uint32_t)size - 1;
     t->eused.n = 0;
     for (int32_t k = 0; k < t->fresh.n; k++) {
         int32_t s = t->fresh.a[k];
