@@ -23,7 +23,7 @@ LIBS    := -lcjson -lmicrohttpd -lm
 TESTLIBS:= -ltet -lstdc++ -lgmp
 
 DEB_PKGS := build-essential pkg-config libmicrohttpd-dev libcjson-dev \
-            libtet1.5-dev libgmp-dev curl
+            libtet1.5-dev libgmp-dev curl jq libxml2-utils openssl valgrind
 
 CORE_SRC   := $(wildcard core/*.c)
 API_SRC    := $(wildcard api/*.c)
@@ -66,7 +66,19 @@ $(SERVER_LIB): $(call obj,$(SERVER_SRC))
 
 LAYERS := $(SERVER_LIB) $(API_LIB) $(CORE_LIB)
 
-$(DESLIVER): $(call obj,$(CLI_SRC)) $(LAYERS)
+# api/openapi.yaml compiled into the binary, so that an installed daemon
+# serves its own API description (server/embed.h).
+EMBED_OBJ := $(BUILD)/gen/openapi_embed.o
+$(BUILD)/gen/openapi_embed.c: api/openapi.yaml
+	@mkdir -p $(dir $@)
+	{ echo '#include "embed.h"'; echo 'static const unsigned char doc[] = {'; \
+	  od -An -v -tx1 $< | sed 's/\([0-9a-f][0-9a-f]\)/0x\1,/g'; echo '};'; \
+	  echo 'const char *dls_openapi_embedded(size_t *len)'; \
+	  echo '{ *len = sizeof doc; return (const char *)doc; }'; } > $@
+$(EMBED_OBJ): $(BUILD)/gen/openapi_embed.c
+	$(CC) $(CFLAGS) -Iserver -c $< -o $@
+
+$(DESLIVER): $(call obj,$(CLI_SRC)) $(EMBED_OBJ) $(LAYERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(LDFLAGS) $^ $(LIBS) -o $@
 

@@ -249,7 +249,10 @@ static int collect_bad(const repair *r, double thr, bad **out, int32_t *nb,
     const int32_t *tv = dl_tri_tets(t);
     *gmin = 90;
     for (int32_t s = 0; s < ns; s++) {
-        if (tv[4 * (size_t)s] == DL_DEAD || r->q[s] >= thr) {
+        /* 90 marks a tet the repair does not care about (infinite, outside
+         * the periodic cell, or in a bounded set's skin) */
+        if (tv[4 * (size_t)s] == DL_DEAD || r->q[s] >= thr ||
+            r->q[s] >= 90.0) {
             if (tv[4 * (size_t)s] != DL_DEAD && r->q[s] < *gmin)
                 *gmin = r->q[s];
             continue;

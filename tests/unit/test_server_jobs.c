@@ -49,9 +49,11 @@ static void test_spool(void)
     snprintf(dir, sizeof dir, "%s/files", root);
     CHECK(dls_spool_mkdir(dir, NULL) == DL_OK, "mkdir");
     CHECK(dls_spool_mkdir(dir, NULL) == DL_OK, "mkdir again");
-    CHECK(dls_spool_write(dir, "a.json", "{\"x\": 1}", 8, NULL) == DL_OK,
+    CHECK(dls_spool_write(dir, "a.json", "{\"x\": 1}", 8, DLS_SYNC_ALL,
+                          NULL) == DL_OK,
           "write");
-    CHECK(dls_spool_write(dir, "a.json", "{\"x\": 22}", 9, NULL) == DL_OK,
+    CHECK(dls_spool_write(dir, "a.json", "{\"x\": 22}", 9, DLS_SYNC_NONE,
+                          NULL) == DL_OK,
           "overwrite");
     snprintf(path, sizeof path, "%s/a.json", dir);
     CHECK(dls_spool_read(path, 100, &data, &len, NULL) == DL_OK && len == 9 &&

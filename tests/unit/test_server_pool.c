@@ -265,7 +265,7 @@ int main(void)
     dls_pool *p = NULL;
     dl_err err = { 0 };
     const char *names[] = { "/x" };
-    dls_pool_config pc = { bin, 1, 1, 2, 1.0, 0, 30, 3600 };
+    dls_pool_config pc = { bin, -1, 1, 1, 2, 1.0, 0, 30, 3600 };
     if (dls_jobs_open(spool, 64, &s, &err) != DL_OK ||
         dls_metrics_new(1, names, &m, &err) != DL_OK ||
         (dls_jobs_set_listener(s, on_final, NULL),
