@@ -34,14 +34,10 @@ for b in $builds; do
         run_suite "$s ($b)" env DL_BIN="$b/bin/desliver" sh "$s"
     done
 done
-# The service: the plain daemon, then the ThreadSanitizer one.
+# The service (test_http_tsan.sh runs the ThreadSanitizer daemon itself).
 for s in tests/http/*.sh; do
     [ -f "$s" ] || continue
-    run_suite "$s (build)" env DL_BIN=build/bin/desliver sh "$s"
-    if [ -x build-tsan/bin/desliver ]; then
-        run_suite "$s (build-tsan)" env DL_BIN=build-tsan/bin/desliver \
-            TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" sh "$s"
-    fi
+    run_suite "$s" env DL_BIN=build/bin/desliver sh "$s"
 done
 rm -f "$log"
 echo "$pass passed, $fail failed"
