@@ -9,7 +9,8 @@
 
 #include "err.h"
 
-/* Checks: np >= 4; every coordinate finite with |x| <= DL_COORD_MAX;
+/* Checks: np >= 4; every coordinate finite with |x| <= DL_COORD_MAX and,
+ * when nonzero, |x| >= DL_COORD_MIN (the exact predicates need both);
  * periodic points in [0, box[j]); no two points equal (nor closer than
  * 1e-12 of the bounding-box diagonal); not all collinear or coplanar.
  * O(n log n). [fails: input|geom|oom] */
