@@ -35,13 +35,49 @@ static void put_points(FILE *f, const double *xyz, int32_t np)
     fputs(np ? "\n  ],\n" : "],\n", f);
 }
 
+/* Decimal digits of v at the end of buf (which ends at end); returns the
+ * first. printf costs more than the geometry it prints at a million tets. */
+static char *fmt_int(char *end, int32_t v)
+{
+    uint32_t u = v < 0 ? 0u - (uint32_t)v : (uint32_t)v;
+    do {
+        *--end = (char)('0' + u % 10);
+        u /= 10;
+    } while (u != 0);
+    if (v < 0)
+        *--end = '-';
+    return end;
+}
+
+/* Appends the ints as "[a, b, ...]" to p. */
+static char *put_ints(char *p, const int32_t *v, int n)
+{
+    *p++ = '[';
+    for (int k = 0; k < n; k++) {
+        char tmp[12], *s = fmt_int(tmp + sizeof tmp, v[k]);
+        size_t len = (size_t)(tmp + sizeof tmp - s);
+        memcpy(p, s, len);
+        p += len;
+        if (k + 1 < n) {
+            *p++ = ',';
+            *p++ = ' ';
+        }
+    }
+    *p++ = ']';
+    return p;
+}
+
 static void put_tets(FILE *f, const dl_mesh *m)
 {
+    char line[160];
     fputs("  \"tetrahedra\": [", f);
     for (int32_t t = 0; t < m->nt; t++) {
-        const int32_t *v = m->tet + 4 * (int64_t)t;
-        fprintf(f, "%s\n    [%d, %d, %d, %d]", t ? "," : "", (int)v[0],
-                (int)v[1], (int)v[2], (int)v[3]);
+        char *p = line;
+        if (t)
+            *p++ = ',';
+        memcpy(p, "\n    ", 5);
+        p = put_ints(p + 5, m->tet + 4 * (int64_t)t, 4);
+        fwrite(line, 1, (size_t)(p - line), f);
     }
     fputs(m->nt ? "\n  ],\n" : "],\n", f);
     if (!m->periodic || m->offset == NULL)
@@ -49,10 +85,21 @@ static void put_tets(FILE *f, const dl_mesh *m)
     fputs("  \"offsets\": [", f);
     for (int32_t t = 0; t < m->nt; t++) {
         const int8_t *o = m->offset + 12 * (int64_t)t;
-        fprintf(f, "%s\n    [", t ? "," : "");
-        for (int k = 0; k < 4; k++)
-            fprintf(f, "[%d, %d, %d]%s", o[3 * k], o[3 * k + 1],
-                    o[3 * k + 2], k < 3 ? ", " : "]");
+        char *p = line;
+        if (t)
+            *p++ = ',';
+        memcpy(p, "\n    [", 6);
+        p += 6;
+        for (int k = 0; k < 4; k++) {
+            int32_t w[3] = {o[3 * k], o[3 * k + 1], o[3 * k + 2]};
+            p = put_ints(p, w, 3);
+            if (k < 3) {
+                *p++ = ',';
+                *p++ = ' ';
+            }
+        }
+        *p++ = ']';
+        fwrite(line, 1, (size_t)(p - line), f);
     }
     fputs(m->nt ? "\n  ],\n" : "],\n", f);
 }

@@ -10,7 +10,7 @@
 set -u
 BIN=${1:-build/bin/desliver}
 tmp=$(mktemp -d)
-trap 'kill $pid 2>/dev/null; rm -rf "$tmp"' EXIT
+trap 'kill $pid 2>/dev/null; cat "$tmp/log" >&2; rm -rf "$tmp"' EXIT
 "$BIN" serve --listen 127.0.0.1:0 --workers 2 --queue 16 \
     --spool "$tmp/spool" >"$tmp/log" 2>&1 &
 pid=$!
@@ -43,6 +43,7 @@ running=$(curl -s "$url/metrics" | sed -n 's/^desliver_jobs{state="running"} //p
 echo "running jobs after the probe: ${running:-?}"
 # 200 small jobs from 8 clients
 client() {
+    trap - EXIT # a background subshell must not run the cleanup
     n=0
     while [ $n -lt 25 ]; do
         code=$(curl -s -o "$tmp/r.$1.$n" -D "$tmp/h.$1.$n" -w '%{http_code}' \
@@ -61,9 +62,9 @@ client() {
     done
 }
 t0=$(date +%s)
-for c in 1 2 3 4 5 6 7 8; do client $c & done
-wait_clients() { for j in $(jobs -p); do [ "$j" = "$pid" ] || wait "$j"; done; }
-wait_clients
+pids=""
+for c in 1 2 3 4 5 6 7 8; do client $c & pids="$pids $!"; done
+wait $pids
 cat "$tmp"/ids.* >"$tmp/ids"
 accepted=$(wc -l <"$tmp/ids")
 n503=$(cat "$tmp"/codes.* | grep -c '^503$')
