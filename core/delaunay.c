@@ -757,20 +757,15 @@ static int collect_star(dl_tri *t, int32_t v)
 }
 
 /* Link vertices of the star (finite ones, in order of first appearance). */
-static int collect_link(dl_tri *t, int32_t v, int *has_inf)
+static int collect_link(dl_tri *t, int32_t v)
 {
     t->link.n = 0;
-    *has_inf = 0;
     for (int32_t k = 0; k < t->star.n; k++) {
         const int32_t *tv = t->tet + 4 * (size_t)t->star.a[k];
         for (int i = 0; i < 4; i++) {
             int32_t w = tv[i];
-            if (w == v)
+            if (w == v || w == DL_VINF)
                 continue;
-            if (w == DL_VINF) {
-                *has_inf = 1;
-                continue;
-            }
             int dup = 0;
             for (int32_t j = 0; j < t->link.n && !dup; j++)
                 dup = t->link.a[j] == w;
@@ -944,34 +939,28 @@ static int glue_hole(dl_tri *t)
  * DL_EGEOM, with nothing changed, when the link cannot be triangulated. */
 static int remove_vertex(dl_tri *t, int32_t v, int32_t *hint)
 {
-    int has_inf, rc;
+    int rc;
     if ((rc = collect_star(t, v)) != DL_OK ||
-        (rc = collect_link(t, v, &has_inf)) != DL_OK)
+        (rc = collect_link(t, v)) != DL_OK)
         return rc;
     if (t->local == NULL && (t->local = dl_tri_new(NULL)) == NULL)
         return DL_ENOMEM;
-    /* the local triangulation works on copies of the link's points */
+    /* The link's points, copied in link order, are triangulated alone:
+     * build_ordered copies them into L, so they go through a buffer of our
+     * own (L's array would be copied onto itself). */
     dl_tri *L = t->local;
     int32_t n = t->link.n;
-    if (n < 4)
+    if (n < 4 || n > 1024)
         return DL_EGEOM;
-    if ((rc = reserve_points(L, n)) != DL_OK)
-        return rc;
-    double *tmp = L->xyz;
-    for (int32_t j = 0; j < n; j++)
-        memcpy(tmp + 3 * j, P(t, t->link.a[j]), 3 * sizeof(double));
-    int32_t order[1024];
-    if (n > 1024)
-        return DL_EGEOM;
-    for (int32_t j = 0; j < n; j++)
-        order[j] = j;
-    /* build_ordered copies xyz onto itself: memcpy of identical buffers is
-     * undefined, so move the copy aside first */
     double stackbuf[3 * 256];
     double *src = n <= 256 ? stackbuf : malloc((size_t)n * 3 * sizeof *src);
     if (src == NULL)
         return DL_ENOMEM;
-    memcpy(src, tmp, (size_t)n * 3 * sizeof *src);
+    int32_t order[1024];
+    for (int32_t j = 0; j < n; j++) {
+        memcpy(src + 3 * j, P(t, t->link.a[j]), 3 * sizeof(double));
+        order[j] = j;
+    }
     rc = build_ordered(L, src, n, order);
     if (src != stackbuf)
         free(src);
@@ -980,7 +969,6 @@ static int remove_vertex(dl_tri *t, int32_t v, int32_t *hint)
     if ((rc = mark_hole_boundary(t, v)) != DL_OK ||
         (rc = flood_hole(t)) != DL_OK)
         return rc;
-    (void)has_inf;
     if ((rc = glue_hole(t)) != DL_OK)
         return rc;
     for (int32_t k = 0; k < t->star.n; k++)

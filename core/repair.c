@@ -238,8 +238,7 @@ static int cmp_bad(const void *a, const void *b)
 }
 
 /* Kept tets below the threshold, worst first. */
-static int collect_bad(const repair *r, double thr, bad **out, int32_t *nb,
-                       double *gmin)
+static int collect_bad(const repair *r, double thr, bad **out, int32_t *nb)
 {
     const dl_tri *t = r->e->sp.tri;
     int32_t ns = dl_tri_nslots(t), n = 0, cap = 1024;
@@ -247,18 +246,12 @@ static int collect_bad(const repair *r, double thr, bad **out, int32_t *nb,
     if (b == NULL)
         return DL_ENOMEM;
     const int32_t *tv = dl_tri_tets(t);
-    *gmin = 90;
     for (int32_t s = 0; s < ns; s++) {
         /* 90 marks a tet the repair does not care about (infinite, outside
          * the periodic cell, or in a bounded set's skin) */
         if (tv[4 * (size_t)s] == DL_DEAD || r->q[s] >= thr ||
-            r->q[s] >= 90.0) {
-            if (tv[4 * (size_t)s] != DL_DEAD && r->q[s] < *gmin)
-                *gmin = r->q[s];
+            r->q[s] >= 90.0)
             continue;
-        }
-        if (r->q[s] < *gmin)
-            *gmin = r->q[s];
         if (n == cap) {
             cap *= 2;
             bad *nb2 = realloc(b, (size_t)cap * sizeof *b);
@@ -303,11 +296,11 @@ static int time_is_up(const dl_engine *e)
 }
 
 /* One round over the bad tets; returns the number of moves made. */
-static int run_round(repair *r, double thr, int32_t *moves, double *gmin)
+static int run_round(repair *r, double thr, int32_t *moves)
 {
     bad *b;
     int32_t nb;
-    int rc = collect_bad(r, thr, &b, &nb, gmin), err = DL_OK;
+    int rc = collect_bad(r, thr, &b, &nb), err = DL_OK;
     if (rc != DL_OK)
         return rc;
     *moves = 0;
@@ -347,7 +340,7 @@ int dl_repair_run(dl_engine *e)
     double target = e->opt->target_dihedral;
     int stalled = 0; /* rounds in a row that did not raise the worst tet */
     for (r.round = 0; rc == DL_OK && r.round < 1000; r.round++) {
-        double gmin = current_min(&r), after;
+        double gmin = current_min(&r);
         e->repair_stop = "converged";
         if (target > 0 && gmin >= target) {
             e->repair_stop = "target";
@@ -355,11 +348,11 @@ int dl_repair_run(dl_engine *e)
         }
         double thr = target > 0 ? target : gmin + 2.0;
         int32_t moves = 0;
-        rc = run_round(&r, thr, &moves, &after);
+        rc = run_round(&r, thr, &moves);
         e->repair_rounds++;
         if (rc != DL_OK)
             break;
-        after = current_min(&r);
+        double after = current_min(&r);
         if (e->opt->progress &&
             e->opt->progress(e->opt->progress_ctx, "repair",
                              target > 0 ? fmin(1.0, after / target) : 0.5))
