@@ -12,8 +12,14 @@
 #include <string.h>
 
 #include "engine_internal.h"
+#include "quality.h"
 
 #define REPAIR_CAND 24   /* candidates tried per vertex per attempt */
+#define DL_REPAIR_ROUNDS 1000
+#define DL_REPAIR_STEP 3.0  /* degrees above the worst tet, without target */
+#define DL_REPAIR_PATIENCE 5 /* rounds without progress before giving up */
+#define DL_REPAIR_GAIN 0.05 /* progress: the worst rises this many degrees */
+#define DL_REPAIR_SHRINK 0.1 /* or the shortfall below thr falls by this */
 
 typedef struct repair {
     dl_engine *e;
@@ -159,7 +165,9 @@ static void candidate(const repair *r, int32_t i, int j, const double *rot,
                                rot[3 * a + 2] * u[2]);
 }
 
-static void commit(repair *r, int32_t i, const double x[3])
+/* Keeps the open transaction, which moved the m points ids to xs. */
+static void commit(repair *r, int m, const int32_t *ids,
+                   const double (*xs)[3])
 {
     dl_tri *t = r->e->sp.tri;
     const int32_t *c = dl_tri_created(t), *tv = dl_tri_tets(t);
@@ -167,21 +175,43 @@ static void commit(repair *r, int32_t i, const double x[3])
         if (tv[4 * (size_t)c[k]] != DL_DEAD)
             r->q[c[k]] = slot_quality(r, c[k]);
     dl_tri_commit(t);
-    memcpy(r->e->cur + 3 * (size_t)i, x, 3 * sizeof *x);
-    r->e->repair_moves++;
+    for (int k = 0; k < m; k++)
+        memcpy(r->e->cur + 3 * (size_t)ids[k], xs[k], sizeof xs[k]);
+    r->e->repair_moves += m;
+}
+
+/* Scores candidate x for point i from the savepoint after its removal;
+ * keeps it in *best/bx when it improves on what it destroys and on the best
+ * so far. Returns an error code (DL_EGEOM for a refused position). */
+static int try_candidate(repair *r, int32_t i, const double x[3],
+                         int32_t *hints, double *best, double bx[3])
+{
+    dl_space *s = &r->e->sp;
+    double lo, hi;
+    int rc = dl_space_insert(s, i, x, hints, NULL);
+    if (rc == DL_OK && (rc = grow_cache(r)) == DL_OK) {
+        tx_score(r, &lo, &hi);
+        if (hi > lo + 1e-9 && hi > *best) {
+            *best = hi;
+            memcpy(bx, x, 3 * sizeof *x);
+        }
+    }
+    dl_tri_rollback_to_mark(s->tri);
+    return rc;
 }
 
 /* Tries the candidates of point i: removes it (and its copies) once, then
  * inserts it at each candidate from that savepoint. Keeps the best if it
  * improves on what it destroys, stopping early at one that reaches thr.
+ * effort 0 tries every other candidate under one rotation; effort k > 0
+ * all of them under k rotations, for the tets that resisted.
  * Returns 1 when a move was made. */
-static int improve_point(repair *r, int32_t i, double thr, int *err)
+static int improve_point(repair *r, int32_t i, double thr, int effort,
+                         int *err)
 {
     dl_space *s = &r->e->sp;
     int32_t hints[DL_MAX_COPIES];
-    double rot[9], best = -1, bx[3] = {0, 0, 0}, lo, hi;
-    dl_candidate_rotation(r->e->opt->seed + 7919u * (uint64_t)r->round, i,
-                          rot);
+    double best = -1, bx[3] = {0, 0, 0};
     dl_tri_begin(s->tri);
     int rc = dl_space_remove(s, i, hints, NULL);
     if (rc != DL_OK) {
@@ -191,26 +221,24 @@ static int improve_point(repair *r, int32_t i, double thr, int *err)
         return 0;
     }
     dl_tri_mark(s->tri);
-    for (int j = 1; j < DL_NCAND; j += DL_NCAND / REPAIR_CAND) {
-        double x[3];
-        candidate(r, i, j, rot, x);
-        if (!dl_engine_admissible(r->e, x))
-            continue;
-        rc = dl_space_insert(s, i, x, hints, NULL);
-        if (rc == DL_OK && (rc = grow_cache(r)) == DL_OK) {
-            tx_score(r, &lo, &hi);
-            if (hi > lo + 1e-9 && hi > best) {
-                best = hi;
-                memcpy(bx, x, sizeof bx);
+    int nrot = effort > 0 ? effort : 1;
+    int step = effort > 0 ? 1 : DL_NCAND / REPAIR_CAND;
+    for (int k = 0; k < nrot && best < thr; k++) {
+        double rot[9];
+        dl_candidate_rotation(r->e->opt->seed + 7919u * (uint64_t)r->round +
+                                  104729u * (uint64_t)k,
+                              i, rot);
+        for (int j = 1; j < DL_NCAND && best < thr; j += step) {
+            double x[3];
+            candidate(r, i, j, rot, x);
+            if (!dl_engine_admissible(r->e, x))
+                continue;
+            rc = try_candidate(r, i, x, hints, &best, bx);
+            if (rc == DL_ENOMEM || rc == DL_EINTERNAL) {
+                dl_tri_rollback(s->tri);
+                *err = rc;
+                return 0;
             }
-        }
-        dl_tri_rollback_to_mark(s->tri);
-        if (best >= thr)
-            break; /* good enough: the round's aim is met around i */
-        if (rc == DL_ENOMEM || rc == DL_EINTERNAL) {
-            dl_tri_rollback(s->tri);
-            *err = rc;
-            return 0;
         }
     }
     if (best < 0) {
@@ -225,7 +253,7 @@ static int improve_point(repair *r, int32_t i, double thr, int *err)
         *err = rc == DL_EGEOM ? DL_EINTERNAL : rc;
         return 0;
     }
-    commit(r, i, bx);
+    commit(r, 1, &i, (const double(*)[3])bx);
     return 1;
 }
 
@@ -296,7 +324,7 @@ static int time_is_up(const dl_engine *e)
 }
 
 /* One round over the bad tets; returns the number of moves made. */
-static int run_round(repair *r, double thr, int32_t *moves)
+static int run_round(repair *r, double thr, int effort, int32_t *moves)
 {
     bad *b;
     int32_t nb;
@@ -308,15 +336,21 @@ static int run_round(repair *r, double thr, int32_t *moves)
     for (int32_t k = 0; k < nb && err == DL_OK; k++) {
         if (!still_there(r, &b[k]) || r->q[b[k].slot] >= thr)
             continue;
+        /* its own vertices first, then the apexes of its neighbours: a tet
+         * that none of its vertices can fix may go once the points around
+         * it have moved */
+        int32_t try[8];
+        const int32_t *nbr = dl_tri_nbrs(e->sp.tri) + 4 * (size_t)b[k].slot;
         for (int j = 0; j < 4; j++) {
-            int32_t i = e->sp.orig[b[k].v[j]];
-            if (improve_point(r, i, thr, &err)) {
-                (*moves)++;
-                break;
-            }
-            if (err != DL_OK)
-                break;
+            try[j] = b[k].v[j];
+            try[4 + j] = dl_tri_tets(e->sp.tri)[nbr[j]];
         }
+        int moved = 0;
+        for (int j = 0; j < 8 && !moved && err == DL_OK; j++)
+            if (try[j] >= 0)
+                moved = improve_point(r, e->sp.orig[try[j]], thr, effort,
+                                      &err);
+        *moves += moved;
         if (time_is_up(e))
             break;
     }
@@ -324,8 +358,24 @@ static int run_round(repair *r, double thr, int32_t *moves)
     return err;
 }
 
+/* How far the tets below thr fall short of it, in all. */
+static double shortfall(const repair *r, double thr)
+{
+    const dl_tri *t = r->e->sp.tri;
+    const int32_t *tv = dl_tri_tets(t);
+    double d = 0;
+    for (int32_t s = 0; s < dl_tri_nslots(t); s++)
+        if (tv[4 * (size_t)s] != DL_DEAD && r->q[s] < thr)
+            d += thr - r->q[s];
+    return d;
+}
+
 /* Rounds over the tets below a threshold: the target, or without one a
- * little above the current worst, raised while the worst keeps rising. */
+ * level a little above the worst tet. A round makes progress when the worst
+ * tet rises or the tets below the level fall short of it by less in all:
+ * the worst alone is too coarse a measure, as the last stubborn tets often
+ * give way only after their neighbours have moved. Each round without
+ * progress tries more candidates per point (effort). */
 int dl_repair_run(dl_engine *e)
 {
     repair r = {e, NULL, 0, {{0}}, 0};
@@ -337,18 +387,20 @@ int dl_repair_run(dl_engine *e)
                                    : DL_SKIN_DIHEDRAL);
     for (int32_t s = 0; rc == DL_OK && s < dl_tri_nslots(e->sp.tri); s++)
         r.q[s] = slot_quality(&r, s);
-    double target = e->opt->target_dihedral;
-    int stalled = 0; /* rounds in a row that did not raise the worst tet */
-    for (r.round = 0; rc == DL_OK && r.round < 1000; r.round++) {
+    double target = e->opt->target_dihedral, thr = target;
+    int stalled = 0; /* rounds in a row without progress */
+    for (r.round = 0; rc == DL_OK && r.round < DL_REPAIR_ROUNDS; r.round++) {
         double gmin = current_min(&r);
         e->repair_stop = "converged";
         if (target > 0 && gmin >= target) {
             e->repair_stop = "target";
             break;
         }
-        double thr = target > 0 ? target : gmin + 2.0;
+        if (target <= 0)
+            thr = gmin + DL_REPAIR_STEP;
+        double before = shortfall(&r, thr);
         int32_t moves = 0;
-        rc = run_round(&r, thr, &moves);
+        rc = run_round(&r, thr, 2 * stalled, &moves);
         e->repair_rounds++;
         if (rc != DL_OK)
             break;
@@ -360,16 +412,17 @@ int dl_repair_run(dl_engine *e)
         else if (time_is_up(e)) {
             e->repair_stop = "time_limit";
             break;
-        } else if (moves == 0)
-            break;
+        }
         if (target > 0 && after >= target) {
             e->repair_stop = "target";
             break;
         }
-        stalled = after > gmin ? 0 : stalled + 1;
-        if (stalled == 5)
+        int progress = moves > 0 && (after >= gmin + DL_REPAIR_GAIN ||
+                       shortfall(&r, thr) <= (1 - DL_REPAIR_SHRINK) * before);
+        stalled = progress ? 0 : stalled + 1;
+        if (stalled == DL_REPAIR_PATIENCE)
             break; /* each round rotates the candidates: give it a few */
     }
     free(r.q);
-        return rc;
+    return rc;
 }
