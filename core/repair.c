@@ -18,8 +18,8 @@
 #define DL_REPAIR_ROUNDS 1000
 #define DL_REPAIR_STEP 3.0  /* degrees above the worst tet, without target */
 #define DL_REPAIR_PATIENCE 5 /* rounds without progress before giving up */
-#define DL_REPAIR_GAIN 0.05 /* progress: the worst rises this many degrees */
-#define DL_REPAIR_SHRINK 0.1 /* or the shortfall below thr falls by this */
+#define DL_REPAIR_GAIN 0.1  /* progress: the worst rises this many degrees */
+#define DL_REPAIR_SHRINK 0.2 /* or the shortfall below thr falls by this */
 
 typedef struct repair {
     dl_engine *e;
