@@ -591,6 +591,14 @@ components:
         peeled: { type: integer }
         repair_rounds: { type: integer }
         repair_moves: { type: integer }
+        repair_stopped:
+          type: string
+          enum: [target, converged, time_limit, round_limit, none]
+          description: >-
+            why the repair stopped: the target was reached, five rounds made
+            no progress, the time limit or the cap of 1000 rounds was hit,
+            or no repair ran (max_impact 0). Only time_limit makes the
+            output depend on the machine.
         threads: { type: integer }
         timings:
           type: object

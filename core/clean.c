@@ -250,8 +250,8 @@ static int run_phases(run *r, const double *xyz)
     if (skip == NULL)
         return dl_err_set(err, DL_ENOMEM, "out of memory peeling");
     if (!o->periodic && o->peel &&
-        (rc = dl_peel(&e->sp, o->target_dihedral, e->skin, skip,
-                      &r->res->n_peeled))) {
+        (rc = dl_peel(&e->sp, o->target_dihedral, e->skin, e->threads,
+                      skip, &r->res->n_peeled))) {
         free(skip);
         return dl_err_set(err, rc, "out of memory peeling");
     }

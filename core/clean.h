@@ -62,8 +62,9 @@ typedef struct dl_result {
     int32_t repair_moves;    /* accepted repair moves */
     const char *repair_stop; /* why the repair stopped (static string):
                                 "target" reached, "converged" (no progress
-                                in 5 rounds or no move left), "time_limit",
-                                or "none" (max_impact 0). Only "time_limit"
+                                in 5 rounds), "time_limit", "round_limit"
+                                (1000 rounds), or "none" (max_impact 0).
+                                Only "time_limit"
                                 makes the output depend on the machine. */
     int threads;             /* threads actually used */
     double seconds[DL_N_PHASES]; /* wall time per phase */

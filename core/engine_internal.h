@@ -74,9 +74,9 @@ int dl_repair_run(dl_engine *e);
 /* Peeling (bounded sets): removes the bad tets at the boundary, and those
  * that the removal exposes, until none is left; skip[slot] marks them.
  * Vertices flagged in skin (may be NULL) count as boundary from the start.
- * thr <= 0: the worst tet away from the boundary sets the bar.
- * [fails: oom] */
-int dl_peel(const dl_space *s, double thr, const uint8_t *skin,
+ * thr <= 0: the worst tet away from the boundary sets the bar (found on
+ * threads threads). [fails: oom] */
+int dl_peel(const dl_space *s, double thr, const uint8_t *skin, int threads,
             uint8_t *skip, int32_t *npeeled);
 
 /* Candidate offsets in the unit ball, shared by pass and repair: K points,

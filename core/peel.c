@@ -76,23 +76,89 @@ static void peel_one(peeler *p, int32_t t)
         expose_vertex(p, tv[i]);
 }
 
-/* The worst tet that does not touch the boundary (what the repair worked
- * on), or the skin's bar when every tet touches it (a tiny set). */
-static double interior_min(const peeler *p)
+/* The boundary at the start, in sequential passes over the slots (looking
+ * at every tet's neighbours would cost a cache miss per face at a million
+ * points): the hull's vertices are the finite vertices of the infinite
+ * tets, and the tets behind the hull faces touch the boundary, as do those
+ * with four boundary vertices. */
+static void initial_boundary(peeler *p, uint8_t *touch)
 {
+    const dl_tri *tri = p->s->tri;
+    const int32_t *tv = dl_tri_tets(tri), *nb = dl_tri_nbrs(tri);
+    int32_t ns = dl_tri_nslots(tri);
+    for (int32_t t = 0; t < ns; t++) {
+        const int32_t *v = tv + 4 * (size_t)t;
+        if (v[0] == DL_DEAD)
+            continue;
+        for (int k = 0; k < 4; k++)
+            if (v[k] == DL_VINF) {
+                for (int j = 0; j < 4; j++)
+                    if (j != k)
+                        p->bvert[v[j]] = 1;
+                touch[nb[4 * (size_t)t + k] >> 2] = 1;
+            }
+    }
+    for (int32_t t = 0; t < ns; t++) {
+        const int32_t *v = tv + 4 * (size_t)t;
+        if (!touch[t] && dl_space_kept(p->s, t) && p->bvert[v[0]] &&
+            p->bvert[v[1]] && p->bvert[v[2]] && p->bvert[v[3]])
+            touch[t] = 1;
+    }
+}
+
+/* The worst tet that does not touch the boundary (what the repair worked
+ * on), or the skin's bar when every tet touches it (a tiny set); blocks of
+ * slots in parallel, each with its own minimum. */
+#define PEEL_BLOCK 65536
+
+typedef struct interior {
+    const peeler *p;
+    const uint8_t *touch;
+    double *min;  /* per block; 90 when it has no interior tet */
+    uint8_t *any;
+} interior;
+
+static void interior_block(void *ctx, int32_t b)
+{
+    interior *in = ctx;
+    const dl_space *s = in->p->s;
+    int32_t lo = b * PEEL_BLOCK, hi = lo + PEEL_BLOCK;
+    if (hi > dl_tri_nslots(s->tri))
+        hi = dl_tri_nslots(s->tri);
     double m = 90;
-    int any = 0;
-    for (int32_t t = 0; t < dl_tri_nslots(p->s->tri); t++)
-        if (dl_space_kept(p->s, t) && !touches_boundary(p, t)) {
-            double q = dl_space_min_dihedral(p->s, t);
-            any = 1;
+    for (int32_t t = lo; t < hi; t++)
+        if (!in->touch[t] && dl_space_kept(s, t)) {
+            double q = dl_space_min_dihedral(s, t);
+            in->any[b] = 1;
             if (q < m)
                 m = q;
         }
-    return any ? m : DL_SKIN_DIHEDRAL;
+    in->min[b] = m;
 }
 
-int dl_peel(const dl_space *s, double thr, const uint8_t *skin,
+static int interior_min(const peeler *p, const uint8_t *touch, int threads,
+                        double *out)
+{
+    int32_t nb = dl_tri_nslots(p->s->tri) / PEEL_BLOCK + 1;
+    interior in = {p, touch, malloc((size_t)nb * sizeof(double)),
+                   calloc((size_t)nb, 1)};
+    int rc = DL_ENOMEM;
+    if (in.min != NULL && in.any != NULL)
+        rc = dl_parallel_for(threads, nb, interior_block, &in);
+    double m = 90;
+    int any = 0;
+    for (int32_t b = 0; rc == DL_OK && b < nb; b++)
+        if (in.any[b]) {
+            any = 1;
+            m = in.min[b] < m ? in.min[b] : m;
+        }
+    *out = any ? m : DL_SKIN_DIHEDRAL;
+    free(in.min);
+    free(in.any);
+    return rc;
+}
+
+int dl_peel(const dl_space *s, double thr, const uint8_t *skin, int threads,
             uint8_t *skip, int32_t *npeeled)
 {
     int32_t ns = dl_tri_nslots(s->tri);
@@ -100,21 +166,18 @@ int dl_peel(const dl_space *s, double thr, const uint8_t *skin,
     p.bvert = calloc((size_t)dl_tri_npoints(s->tri) + 1, 1);
     p.queued = calloc((size_t)ns + 1, 1);
     p.ring = malloc(((size_t)ns + 1) * sizeof *p.ring);
+    uint8_t *touch = calloc((size_t)ns + 1, 1);
     int rc = DL_ENOMEM;
-    if (p.bvert == NULL || p.queued == NULL || p.ring == NULL)
+    if (p.bvert == NULL || p.queued == NULL || p.ring == NULL ||
+        touch == NULL)
         goto done;
     for (int32_t v = 0; skin != NULL && v < dl_tri_npoints(s->tri); v++)
         p.bvert[v] = skin[v];
-    const int32_t *tv = dl_tri_tets(s->tri), *nb = dl_tri_nbrs(s->tri);
+    initial_boundary(&p, touch);
+    if (p.thr <= 0 && (rc = interior_min(&p, touch, threads, &p.thr)))
+        goto done;
     for (int32_t t = 0; t < ns; t++)
-        for (int i = 0; dl_space_kept(s, t) && i < 4; i++)
-            if (!dl_space_kept(s, nb[4 * (size_t)t + i] >> 2))
-                for (int j = 0; j < 3; j++)
-                    p.bvert[tv[4 * (size_t)t + DL_FACE[i][j]]] = 1;
-    if (p.thr <= 0)
-        p.thr = interior_min(&p);
-    for (int32_t t = 0; t < ns; t++)
-        if (dl_space_kept(s, t) && touches_boundary(&p, t))
+        if (touch[t])
             enqueue(&p, t);
     int32_t peeled = 0;
     while (p.count > 0) {
@@ -122,7 +185,8 @@ int dl_peel(const dl_space *s, double thr, const uint8_t *skin,
         p.head = (p.head + 1) % p.cap;
         p.count--;
         p.queued[t] = 0;
-        if (skip[t] || !touches_boundary(&p, t) || dl_space_min_dihedral(s, t) >= p.thr)
+        if (skip[t] || !touches_boundary(&p, t) ||
+            dl_space_min_dihedral(s, t) >= p.thr)
             continue;
         peel_one(&p, t);
         peeled++;
@@ -130,6 +194,7 @@ int dl_peel(const dl_space *s, double thr, const uint8_t *skin,
     *npeeled = peeled;
     rc = DL_OK;
 done:
+    free(touch);
     free(p.bvert);
     free(p.queued);
     free(p.ring);

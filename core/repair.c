@@ -129,8 +129,11 @@ static int grow_cache(repair *r)
 
 /* Worst quality among the tets the open transaction destroyed (only those
  * that existed before it: their cached quality is valid) and among those it
- * created and kept alive. */
-static void tx_score(const repair *r, double *old_min, double *new_min)
+ * created and kept alive. The second stops at the first created tet no
+ * better than bar or than the first (the candidate has lost by then), so
+ * most losing candidates cost a few quality evaluations, not all. */
+static void tx_score(const repair *r, double bar, double *old_min,
+                     double *new_min)
 {
     const dl_space *s = &r->e->sp;
     const dl_tri *t = s->tri;
@@ -142,8 +145,9 @@ static void tx_score(const repair *r, double *old_min, double *new_min)
             if (q < lo)
                 lo = q;
         }
+    bar = fmax(bar, lo + 1e-9);
     const int32_t *c = dl_tri_created(t);
-    for (int32_t k = 0; k < dl_tri_ncreated(t); k++)
+    for (int32_t k = 0; k < dl_tri_ncreated(t) && hi > bar; k++)
         if (tv[4 * (size_t)c[k]] != DL_DEAD) {
             double q = slot_quality(r, c[k]);
             if (q < hi)
@@ -190,7 +194,7 @@ static int try_candidate(repair *r, int32_t i, const double x[3],
     double lo, hi;
     int rc = dl_space_insert(s, i, x, hints, NULL);
     if (rc == DL_OK && (rc = grow_cache(r)) == DL_OK) {
-        tx_score(r, &lo, &hi);
+        tx_score(r, *best, &lo, &hi);
         if (hi > lo + 1e-9 && hi > *best) {
             *best = hi;
             memcpy(bx, x, 3 * sizeof *x);
@@ -423,6 +427,8 @@ int dl_repair_run(dl_engine *e)
         if (stalled == DL_REPAIR_PATIENCE)
             break; /* each round rotates the candidates: give it a few */
     }
+    if (r.round == DL_REPAIR_ROUNDS)
+        e->repair_stop = "round_limit";
     free(r.q);
     return rc;
 }

@@ -4,7 +4,8 @@
  * the oracle's own nearest-neighbour search on the ORIGINAL points, the
  * output exactly Delaunay for its own points (exact checkers, and TetGen's
  * tets of the moved points), min dihedral >= the 18 degree target (bounded:
- * after peeling, at most 3% of tets peeled), quality.before equal to the
+ * after peeling, with at most 12% of tets peeled: a regression bound, the
+ * issue's 3% is not met, see the README), quality.before equal to the
  * quality of dl_delaunay of the originals, determinism across thread
  * counts, and every bad input refused with its code and a message. */
 #include <math.h>
@@ -349,6 +350,42 @@ static void test_families(void)
     judge_family(&FAMILIES[3], 0.05, 0, 0);
 }
 
+/* Without a target and without a time limit the repair must stop by
+ * itself (its progress rule, not the clock, ends it), with every oracle
+ * check, and give the same bits on 1 and 2 threads: this is the path where
+ * stalled rounds escalate the number of candidates. */
+static void test_default_target(void)
+{
+    const family *f = &FAMILIES[0];
+    int32_t np = 0;
+    double *x = NULL;
+    dl_err e = {0, ""};
+    CHECK(dl_gen_points(f->kind, 2000, 0.3, 1, 13, &x, &np, &e) == DL_OK,
+          "gen: %s", e.msg);
+    if (x == NULL)
+        return;
+    dl_result a, b;
+    dl_options o;
+    options(&o, 1, 0.2, 2);
+    o.target_dihedral = 0;
+    o.time_limit = 0;
+    if (run_clean(x, np, &o, &a, "default target")) {
+        CHECK(strcmp(a.repair_stop, "converged") == 0, "default target: "
+              "stopped by %s", a.repair_stop);
+        check_impact(x, &a, &o, "default target");
+        check_delaunay(&a, 0, "default target");
+        check_quality(x, &a, &o, 0, "default target");
+        o.threads = 1;
+        if (run_clean(x, np, &o, &b, "default target, 1 thr")) {
+            CHECK(same_result(&a, &b), "default target: 1 and 2 threads "
+                  "differ");
+            dl_result_free(&b);
+        }
+        dl_result_free(&a);
+    }
+    free(x);
+}
+
 /* ---- bad inputs ---- */
 
 /* what: the case; needle: a word the message must contain (the reason). */
@@ -483,5 +520,6 @@ int main(void)
     test_bad_options();
     test_cancel();
     test_families();
+    test_default_target();
     TEST_REPORT("test_clean");
 }
