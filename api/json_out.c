@@ -200,10 +200,11 @@ static void put_summary(FILE *f, const dl_result *r)
     put_double(f, r->max_impact_used);
     fprintf(f, ",\n  \"moved_points\": %d,\n  \"peeled\": %d,\n"
             "  \"repair_rounds\": %d,\n  \"repair_moves\": %d,\n"
-            "  \"repair_stopped\": \"%s\",\n"
+            "  \"repair_stopped\": \"%s\",\n  \"reverted\": %s,\n"
             "  \"threads\": %d,\n  \"timings\": {", (int)r->n_moved,
             (int)r->n_peeled, (int)r->repair_rounds, (int)r->repair_moves,
-            r->repair_stop ? r->repair_stop : "none", r->threads);
+            r->repair_stop ? r->repair_stop : "none",
+            r->reverted ? "true" : "false", r->threads);
     for (int i = 0; i < DL_N_PHASES; i++) {
         fprintf(f, "\"%s\": ", dl_phase_name(i));
         put_double(f, r->seconds[i]);

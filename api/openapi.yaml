@@ -599,6 +599,13 @@ components:
             no progress, the time limit or the cap of 1000 rounds was hit,
             or no repair ran (max_impact 0). Only time_limit makes the
             output depend on the machine.
+        reverted:
+          type: boolean
+          description: >-
+            true when the moved points came out worse than the original ones
+            (a smaller worst angle and no fewer tets below any threshold, as
+            for an already good grid): the original points and their
+            Delaunay tetrahedra are returned, with moved_points 0.
         threads: { type: integer }
         timings:
           type: object

@@ -210,6 +210,42 @@ static int quality_of_space(const dl_space *sp, const uint8_t *skip,
     return DL_OK;
 }
 
+/* Did the moves make things worse than the original points? A smaller
+ * worst angle and no fewer tets below any threshold: a set that was good
+ * to begin with (a grid: cospherical everywhere, so the pass moves every
+ * point) must not come back worse than it went in. */
+static int worse(const dl_quality *after, const dl_quality *before)
+{
+    if (after->min_dihedral.min >= before->min_dihedral.min)
+        return 0;
+    for (int i = 0; i < DL_N_THRESHOLDS; i++)
+        if (after->below[i] < before->below[i])
+            return 0;
+    return 1;
+}
+
+/* Back to the original points and their Delaunay tets (built with the
+ * seed of quality.before, so they are those tets). */
+static int back_to_original(run *r, const double *xyz)
+{
+    dl_engine *e = &r->e;
+    const dl_options *o = e->opt;
+    dl_mesh_free(&r->res->mesh);
+    dl_space_free(&e->sp);
+    free(e->skin);
+    e->skin = NULL;
+    memcpy(e->cur, xyz, (size_t)e->n * 3 * sizeof *e->cur);
+    r->res->reverted = 1;
+    r->res->n_peeled = 0;
+    int rc = dl_space_build(&e->sp, xyz, e->n, o->periodic, o->box, 1,
+                            e->err);
+    e->sp.label = r->perm;
+    phase_done(r, DL_PHASE_REBUILD);
+    return rc;
+}
+
+static int finish(run *r, const double *xyz);
+
 static int run_phases(run *r, const double *xyz)
 {
     dl_engine *e = &r->e;
@@ -227,6 +263,11 @@ static int run_phases(run *r, const double *xyz)
     phase_done(r, DL_PHASE_DELAUNAY);
     dl_engine_nn(e);
     phase_done(r, DL_PHASE_NN);
+    if (o->target_dihedral > 0 &&
+        r->res->before.min_dihedral.min >= o->target_dihedral) {
+        e->repair_stop = "target"; /* nothing to do: no point moves */
+        return finish(r, xyz);
+    }
     if ((rc = progress(r, "pass", 0)) != DL_OK)
         return rc;
     if (e->phi > 0 && (rc = dl_pass_run(e)) != DL_OK)
@@ -246,19 +287,38 @@ static int run_phases(run *r, const double *xyz)
     if ((rc = dl_space_verify(&e->sp, err)) != DL_OK)
         return rc;
     phase_done(r, DL_PHASE_REPAIR);
+    return finish(r, xyz);
+}
+
+/* Peeling, then the output mesh and its quality. */
+static int output(run *r)
+{
+    dl_engine *e = &r->e;
+    const dl_options *o = e->opt;
+    int rc;
     uint8_t *skip = calloc((size_t)dl_tri_nslots(e->sp.tri) + 1, 1);
     if (skip == NULL)
-        return dl_err_set(err, DL_ENOMEM, "out of memory peeling");
+        return dl_err_set(e->err, DL_ENOMEM, "out of memory peeling");
     if (!o->periodic && o->peel &&
         (rc = dl_peel(&e->sp, o->target_dihedral, e->skin, e->threads,
                       skip, &r->res->n_peeled))) {
         free(skip);
-        return dl_err_set(err, rc, "out of memory peeling");
+        return dl_err_set(e->err, rc, "out of memory peeling");
     }
     phase_done(r, DL_PHASE_PEEL);
     rc = quality_of_space(&e->sp, skip, e->threads, &r->res->after,
-                          &r->res->mesh, err);
+                          &r->res->mesh, e->err);
     free(skip);
+    return rc;
+}
+
+/* The output, or the original points' when the moves made things worse. */
+static int finish(run *r, const double *xyz)
+{
+    int rc = output(r);
+    if (rc == DL_OK && worse(&r->res->after, &r->res->before) &&
+        (rc = back_to_original(r, xyz)) == DL_OK)
+        rc = output(r);
     impact_stats(r);
     phase_done(r, DL_PHASE_OUTPUT);
     return rc;

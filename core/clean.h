@@ -66,6 +66,11 @@ typedef struct dl_result {
                                 (1000 rounds), or "none" (max_impact 0).
                                 Only "time_limit"
                                 makes the output depend on the machine. */
+    int reverted;            /* 1: the moved points came out worse than the
+                                original ones (a smaller worst angle and no
+                                fewer tets below any threshold, as for an
+                                already good grid), so the original points
+                                and their Delaunay tets are returned */
     int threads;             /* threads actually used */
     double seconds[DL_N_PHASES]; /* wall time per phase */
     double seconds_total;

@@ -7,7 +7,8 @@
  * after peeling, with at most 12% of tets peeled: a regression bound, the
  * issue's 3% is not met, see the README), quality.before equal to the
  * quality of dl_delaunay of the originals, determinism across thread
- * counts, and every bad input refused with its code and a message. */
+ * counts, good input (a grid) never returned worse than it came, and
+ * every bad input refused with its code and a message. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -386,6 +387,60 @@ static void test_default_target(void)
     free(x);
 }
 
+/* A grid is good to begin with (35 degrees), but cospherical everywhere,
+ * so the pass moves every point and the result comes out worse: the
+ * original points and tets must come back (reverted), and with a target
+ * the grid already meets, nothing may move at all. Checked against
+ * dl_delaunay of the same points, tet for tet. */
+static void expect_original(const double *x, int32_t np, const dl_options *o,
+                            const char *label, int want_reverted)
+{
+    dl_result res;
+    dl_mesh d;
+    dl_err e = {0, ""};
+    if (!run_clean(x, np, o, &res, label))
+        return;
+    CHECK(res.reverted == want_reverted && res.n_moved == 0 &&
+          res.max_impact_used == 0, "%s: reverted %d, %d moved, impact %g",
+          label, res.reverted, (int)res.n_moved, res.max_impact_used);
+    CHECK(res.after.min_dihedral.min >= res.before.min_dihedral.min,
+          "%s: worse than the input: %.6f < %.6f", label,
+          res.after.min_dihedral.min, res.before.min_dihedral.min);
+    if (dl_delaunay(x, np, o->periodic, o->box, &d, &e) == DL_OK) {
+        const dl_mesh *m = &res.mesh;
+        CHECK(m->nt == d.nt && memcmp(m->tet, d.tet, 16 * (size_t)d.nt) == 0
+              && memcmp(m->xyz, x, 24 * (size_t)np) == 0 &&
+              (!o->periodic || memcmp(m->offset, d.offset,
+                                      12 * (size_t)d.nt) == 0),
+              "%s: output is not the Delaunay of the input points", label);
+        dl_mesh_free(&d);
+    } else
+        CHECK(0, "%s: dl_delaunay: %s", label, e.msg);
+    dl_result_free(&res);
+}
+
+static void test_good_input(void)
+{
+    for (int periodic = 0; periodic <= 1; periodic++) {
+        int32_t np = 0;
+        double *x = NULL;
+        dl_err e = {0, ""};
+        CHECK(dl_gen_points(DL_GEN_GRID, 512, 0, periodic, 1, &x, &np, &e)
+              == DL_OK, "gen grid: %s", e.msg);
+        if (x == NULL)
+            continue;
+        dl_options o;
+        options(&o, periodic, 0.2, 2);
+        expect_original(x, np, &o, periodic ? "periodic grid, target 18"
+                                            : "bounded grid, target 18", 0);
+        o.target_dihedral = 0;
+        o.time_limit = 5; /* reverting is decided at the end, whenever */
+        expect_original(x, np, &o, periodic ? "periodic grid, no target"
+                                            : "bounded grid, no target", 1);
+        free(x);
+    }
+}
+
 /* ---- bad inputs ---- */
 
 /* what: the case; needle: a word the message must contain (the reason). */
@@ -521,5 +576,6 @@ int main(void)
     test_cancel();
     test_families();
     test_default_target();
+    test_good_input();
     TEST_REPORT("test_clean");
 }
