@@ -12,14 +12,13 @@
 #include <string.h>
 
 #include "engine_internal.h"
-#include "quality.h"
 
 #define REPAIR_CAND 24   /* candidates tried per vertex per attempt */
-#define DL_REPAIR_ROUNDS 1000
-#define DL_REPAIR_STEP 3.0  /* degrees above the worst tet, without target */
-#define DL_REPAIR_PATIENCE 5 /* rounds without progress before giving up */
-#define DL_REPAIR_GAIN 0.1  /* progress: the worst rises this many degrees */
-#define DL_REPAIR_SHRINK 0.2 /* or the shortfall below thr falls by this */
+#define REPAIR_ROUNDS 1000
+#define REPAIR_STEP 3.0  /* degrees above the worst tet, without target */
+#define REPAIR_PATIENCE 5 /* rounds without progress before giving up */
+#define REPAIR_GAIN 0.1  /* progress: the worst rises this many degrees */
+#define REPAIR_SHRINK 0.2 /* or the shortfall below thr falls by this */
 
 typedef struct repair {
     dl_engine *e;
@@ -169,9 +168,7 @@ static void candidate(const repair *r, int32_t i, int j, const double *rot,
                                rot[3 * a + 2] * u[2]);
 }
 
-/* Keeps the open transaction, which moved the m points ids to xs. */
-static void commit(repair *r, int m, const int32_t *ids,
-                   const double (*xs)[3])
+static void commit(repair *r, int32_t i, const double x[3])
 {
     dl_tri *t = r->e->sp.tri;
     const int32_t *c = dl_tri_created(t), *tv = dl_tri_tets(t);
@@ -179,9 +176,8 @@ static void commit(repair *r, int m, const int32_t *ids,
         if (tv[4 * (size_t)c[k]] != DL_DEAD)
             r->q[c[k]] = slot_quality(r, c[k]);
     dl_tri_commit(t);
-    for (int k = 0; k < m; k++)
-        memcpy(r->e->cur + 3 * (size_t)ids[k], xs[k], sizeof xs[k]);
-    r->e->repair_moves += m;
+    memcpy(r->e->cur + 3 * (size_t)i, x, 3 * sizeof *x);
+    r->e->repair_moves++;
 }
 
 /* Scores candidate x for point i from the savepoint after its removal;
@@ -257,7 +253,7 @@ static int improve_point(repair *r, int32_t i, double thr, int effort,
         *err = rc == DL_EGEOM ? DL_EINTERNAL : rc;
         return 0;
     }
-    commit(r, 1, &i, (const double(*)[3])bx);
+    commit(r, i, bx);
     return 1;
 }
 
@@ -340,19 +336,20 @@ static int run_round(repair *r, double thr, int effort, int32_t *moves)
     for (int32_t k = 0; k < nb && err == DL_OK; k++) {
         if (!still_there(r, &b[k]) || r->q[b[k].slot] >= thr)
             continue;
-        /* its own vertices first, then the apexes of its neighbours: a tet
-         * that none of its vertices can fix may go once the points around
-         * it have moved */
-        int32_t try[8];
+        /* its own vertices first, then the apexes of its neighbours (the
+         * vertex across face j: entry nbr[j] of the tet array, as nbr
+         * holds 4 * slot + face): a tet that none of its vertices can fix
+         * may go once the points around it have moved */
+        int32_t movers[8];
         const int32_t *nbr = dl_tri_nbrs(e->sp.tri) + 4 * (size_t)b[k].slot;
         for (int j = 0; j < 4; j++) {
-            try[j] = b[k].v[j];
-            try[4 + j] = dl_tri_tets(e->sp.tri)[nbr[j]];
+            movers[j] = b[k].v[j];
+            movers[4 + j] = dl_tri_tets(e->sp.tri)[nbr[j]];
         }
         int moved = 0;
         for (int j = 0; j < 8 && !moved && err == DL_OK; j++)
-            if (try[j] >= 0)
-                moved = improve_point(r, e->sp.orig[try[j]], thr, effort,
+            if (movers[j] >= 0) /* not the infinite vertex */
+                moved = improve_point(r, e->sp.orig[movers[j]], thr, effort,
                                       &err);
         *moves += moved;
         if (time_is_up(e))
@@ -393,7 +390,7 @@ int dl_repair_run(dl_engine *e)
         r.q[s] = slot_quality(&r, s);
     double target = e->opt->target_dihedral, thr = target;
     int stalled = 0; /* rounds in a row without progress */
-    for (r.round = 0; rc == DL_OK && r.round < DL_REPAIR_ROUNDS; r.round++) {
+    for (r.round = 0; rc == DL_OK && r.round < REPAIR_ROUNDS; r.round++) {
         double gmin = current_min(&r);
         e->repair_stop = "converged";
         if (target > 0 && gmin >= target) {
@@ -401,7 +398,7 @@ int dl_repair_run(dl_engine *e)
             break;
         }
         if (target <= 0)
-            thr = gmin + DL_REPAIR_STEP;
+            thr = gmin + REPAIR_STEP;
         double before = shortfall(&r, thr);
         int32_t moves = 0;
         rc = run_round(&r, thr, 2 * stalled, &moves);
@@ -421,13 +418,13 @@ int dl_repair_run(dl_engine *e)
             e->repair_stop = "target";
             break;
         }
-        int progress = moves > 0 && (after >= gmin + DL_REPAIR_GAIN ||
-                       shortfall(&r, thr) <= (1 - DL_REPAIR_SHRINK) * before);
+        int progress = moves > 0 && (after >= gmin + REPAIR_GAIN ||
+                       shortfall(&r, thr) <= (1 - REPAIR_SHRINK) * before);
         stalled = progress ? 0 : stalled + 1;
-        if (stalled == DL_REPAIR_PATIENCE)
+        if (stalled == REPAIR_PATIENCE)
             break; /* each round rotates the candidates: give it a few */
     }
-    if (r.round == DL_REPAIR_ROUNDS)
+    if (r.round == REPAIR_ROUNDS)
         e->repair_stop = "round_limit";
     free(r.q);
     return rc;
