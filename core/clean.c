@@ -244,6 +244,33 @@ static int back_to_original(run *r, const double *xyz)
     return rc;
 }
 
+/* Points on axis-aligned faces of the hull (a box-shaped set, as CAD
+ * models often give) move only within those faces, so the faces stay flat
+ * and no skin of flat tets grows between them and the moved points. Sets
+ * without such faces keep e->fix NULL and move freely. */
+static int pin_box_faces(dl_engine *e)
+{
+    int32_t npinned = 0;
+    e->fix = malloc((size_t)e->n + 1);
+    if (e->fix == NULL)
+        return DL_ENOMEM;
+    int rc = dl_space_hull_axes(&e->sp, e->fix, &npinned);
+    if (rc != DL_OK || npinned == 0) {
+        free(e->fix);
+        e->fix = NULL;
+        return rc;
+    }
+    for (int a = 0; a < 3; a++) {
+        e->lo[a] = e->hi[a] = e->orig[a];
+        for (int32_t i = 1; i < e->n; i++) {
+            double c = e->orig[3 * (size_t)i + a];
+            e->lo[a] = c < e->lo[a] ? c : e->lo[a];
+            e->hi[a] = c > e->hi[a] ? c : e->hi[a];
+        }
+    }
+    return DL_OK;
+}
+
 static int finish(run *r, const double *xyz);
 
 static int run_phases(run *r, const double *xyz)
@@ -260,6 +287,8 @@ static int run_phases(run *r, const double *xyz)
     if ((rc = quality_of_space(&e->sp, NULL, e->threads, &r->res->before,
                                NULL, err)))
         return rc;
+    if (!o->periodic && (rc = pin_box_faces(e)) != DL_OK)
+        return dl_err_set(err, rc, "out of memory for %d points", (int)e->n);
     phase_done(r, DL_PHASE_DELAUNAY);
     dl_engine_nn(e);
     phase_done(r, DL_PHASE_NN);
@@ -365,6 +394,7 @@ int dl_clean(const double *xyz, int32_t np, const dl_options *opt,
     free(e->cur);
     free(e->nn);
     free(e->skin);
+    free(e->fix);
     free(sorted);
     free(r.perm);
     if (rc != DL_OK) {

@@ -3,6 +3,7 @@
 #ifndef DL_ENGINE_INTERNAL_H
 #define DL_ENGINE_INTERNAL_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "clean.h"
@@ -22,6 +23,10 @@ typedef struct dl_engine {
     const char *repair_stop; /* see dl_result */
     uint8_t *skin;        /* bounded: per vertex, in the skin (repair.c);
                              the repair leaves it to peeling */
+    uint8_t *fix;         /* bounded, or NULL: per point, bit a set when
+                             coordinate a must not change (a point on
+                             axis-aligned faces of the hull stays on them) */
+    double lo[3], hi[3];  /* with fix: the input's bounding box */
     dl_err *err;
 } dl_engine;
 
@@ -32,13 +37,37 @@ static inline double dl_engine_reach(const dl_engine *e, int32_t p)
     return e->phi * e->nn[p] * (1.0 - 1e-9);
 }
 
+/* Candidate for point i: its ORIGINAL position plus reach times the offset
+ * u turned by rot, keeping the coordinates that e->fix pins. Keeping them
+ * exactly (not projecting onto a plane, which would round) is what keeps a
+ * flat face of a box-shaped set flat. */
+static inline void dl_engine_candidate(const dl_engine *e, int32_t i,
+                                       const double rot[9], const double u[3],
+                                       double x[3])
+{
+    const double *p = e->orig + 3 * (size_t)i;
+    double reach = dl_engine_reach(e, i);
+    unsigned fix = e->fix != NULL ? e->fix[i] : 0;
+    for (int a = 0; a < 3; a++)
+        x[a] = (fix >> a & 1u)
+                   ? p[a]
+                   : p[a] + reach * (rot[3 * a] * u[0] + rot[3 * a + 1] * u[1] +
+                                     rot[3 * a + 2] * u[2]);
+}
+
 /* May a point move to x? Periodic points stay in the cell [0, box), as the
  * input contract says, so that the output is valid input and no position
- * has to be wrapped (wrapping x + box would round). */
+ * has to be wrapped (wrapping x + box would round). Bounded sets with
+ * pinned points (box-shaped ones) stay in their bounding box, so that a
+ * point near an edge of a face does not step past it. */
 static inline int dl_engine_admissible(const dl_engine *e, const double *x)
 {
-    if (!e->sp.periodic)
+    if (!e->sp.periodic) {
+        for (int j = 0; e->fix != NULL && j < 3; j++)
+            if (!(x[j] >= e->lo[j] && x[j] <= e->hi[j]))
+                return 0;
         return 1;
+    }
     for (int j = 0; j < 3; j++)
         if (!(x[j] >= 0 && x[j] < e->sp.box[j]))
             return 0;

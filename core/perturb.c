@@ -325,11 +325,8 @@ static void place_point(void *arg, int32_t k)
     dl_candidate_rotation(e->opt->seed, p, rot);
     double best = -1, bx[3] = {pp[0], pp[1], pp[2]};
     for (int m = 0; m < DL_NCAND; m++) {
-        const double *u = c->cand[m];
         double x[3];
-        for (int j = 0; j < 3; j++)
-            x[j] = pp[j] + reach * (rot[3 * j] * u[0] + rot[3 * j + 1] * u[1] +
-                                    rot[3 * j + 2] * u[2]);
+        dl_engine_candidate(e, p, rot, c->cand[m], x);
         if (!dl_engine_admissible(e, x))
             continue;
         double score = INFINITY;

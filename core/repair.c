@@ -42,14 +42,21 @@ typedef struct bad {
  * the hull through bad tets; a tet counts as skin when it has a hull face or
  * all four of its vertices are skin vertices. */
 
-static int hull_face(const dl_tri *tri, int32_t t)
+/* Has tet t a hull face that can grow skin? On a box face whose points
+ * are pinned to it (e->fix) no skin grows: those tets are the repair's. */
+static int hull_face(const dl_engine *e, int32_t t)
 {
-    const int32_t *tv = dl_tri_tets(tri), *nb = dl_tri_nbrs(tri);
+    const int32_t *tv = dl_tri_tets(e->sp.tri), *nb = dl_tri_nbrs(e->sp.tri);
     for (int i = 0; i < 4; i++) {
         const int32_t *m = tv + (nb[4 * (size_t)t + i] & ~3);
-        if (m[0] == DL_VINF || m[1] == DL_VINF || m[2] == DL_VINF ||
-            m[3] == DL_VINF)
+        if (m[0] != DL_VINF && m[1] != DL_VINF && m[2] != DL_VINF &&
+            m[3] != DL_VINF)
+            continue;
+        if (e->fix == NULL)
             return 1;
+        for (int j = 0; j < 4; j++)
+            if (j != i && e->fix[tv[4 * (size_t)t + j]] == 0)
+                return 1;
     }
     return 0;
 }
@@ -57,7 +64,7 @@ static int hull_face(const dl_tri *tri, int32_t t)
 static int in_skin(const repair *r, int32_t t)
 {
     const dl_tri *tri = r->e->sp.tri;
-    if (hull_face(tri, t))
+    if (hull_face(r->e, t))
         return 1;
     const int32_t *v = dl_tri_tets(tri) + 4 * (size_t)t;
     return r->e->skin[v[0]] && r->e->skin[v[1]] && r->e->skin[v[2]] &&
@@ -90,13 +97,14 @@ static int mark_skin(repair *r, double thr)
     const int32_t *tv = dl_tri_tets(t), *nb = dl_tri_nbrs(t);
     int32_t top = 0;
     for (int32_t s = 0; s < ns; s++)
-        if (dl_space_kept(&r->e->sp, s) && hull_face(t, s)) {
+        if (dl_space_kept(&r->e->sp, s) && hull_face(r->e, s)) {
             seen[s] = 1;
             stack[top++] = s;
         }
     while (top > 0) {
         int32_t s = stack[--top];
-        if (!hull_face(t, s) && dl_space_min_dihedral(&r->e->sp, s) >= thr)
+        if (!hull_face(r->e, s) &&
+            dl_space_min_dihedral(&r->e->sp, s) >= thr)
             continue;
         for (int i = 0; i < 4; i++) {
             int32_t v = tv[4 * (size_t)s + i], m = nb[4 * (size_t)s + i] >> 2;
@@ -156,18 +164,6 @@ static void tx_score(const repair *r, double bar, double *old_min,
     *new_min = hi;
 }
 
-/* Candidate j of point i in attempt round: around the ORIGINAL position. */
-static void candidate(const repair *r, int32_t i, int j, const double *rot,
-                      double x[3])
-{
-    const dl_engine *e = r->e;
-    const double *p = e->orig + 3 * (size_t)i, *u = r->cand[j];
-    double reach = dl_engine_reach(e, i);
-    for (int a = 0; a < 3; a++)
-        x[a] = p[a] + reach * (rot[3 * a] * u[0] + rot[3 * a + 1] * u[1] +
-                               rot[3 * a + 2] * u[2]);
-}
-
 static void commit(repair *r, int32_t i, const double x[3])
 {
     dl_tri *t = r->e->sp.tri;
@@ -212,6 +208,8 @@ static int improve_point(repair *r, int32_t i, double thr, int effort,
     dl_space *s = &r->e->sp;
     int32_t hints[DL_MAX_COPIES];
     double best = -1, bx[3] = {0, 0, 0};
+    if (r->e->fix != NULL && r->e->fix[i] == 7)
+        return 0; /* a corner of a box: every candidate is the point */
     dl_tri_begin(s->tri);
     int rc = dl_space_remove(s, i, hints, NULL);
     if (rc != DL_OK) {
@@ -230,7 +228,7 @@ static int improve_point(repair *r, int32_t i, double thr, int effort,
                               i, rot);
         for (int j = 1; j < DL_NCAND && best < thr; j += step) {
             double x[3];
-            candidate(r, i, j, rot, x);
+            dl_engine_candidate(r->e, i, rot, r->cand[j], x);
             if (!dl_engine_admissible(r->e, x))
                 continue;
             rc = try_candidate(r, i, x, hints, &best, bx);

@@ -177,6 +177,46 @@ static int check_margin(const dl_space *s, dl_err *err)
     return grow;
 }
 
+int dl_space_hull_axes(const dl_space *s, uint8_t *fix, int32_t *npinned)
+{
+    uint8_t *tilted = calloc((size_t)s->n + 1, 1); /* on a tilted facet */
+    if (tilted == NULL)
+        return DL_ENOMEM;
+    memset(fix, 0, (size_t)s->n);
+    const int32_t *tv = dl_tri_tets(s->tri);
+    const double *x = dl_tri_xyz(s->tri);
+    for (int32_t t = 0; t < dl_tri_nslots(s->tri); t++) {
+        const int32_t *v = tv + 4 * (size_t)t;
+        int32_t f[3], m = 0, inf = 0;
+        for (int k = 0; k < 4; k++) {
+            if (v[k] == DL_VINF)
+                inf = 1;
+            else if (m < 3)
+                f[m++] = v[k];
+        }
+        if (v[0] == DL_DEAD || !inf)
+            continue;
+        unsigned mask = 0;
+        for (int a = 0; a < 3; a++)
+            if (x[3 * (size_t)f[0] + a] == x[3 * (size_t)f[1] + a] &&
+                x[3 * (size_t)f[0] + a] == x[3 * (size_t)f[2] + a])
+                mask |= 1u << a;
+        for (int k = 0; k < 3; k++) {
+            fix[f[k]] |= (uint8_t)mask;
+            tilted[f[k]] |= mask == 0;
+        }
+    }
+    int32_t n = 0;
+    for (int32_t i = 0; i < s->n; i++) {
+        if (tilted[i])
+            fix[i] = 0;
+        n += fix[i] != 0;
+    }
+    free(tilted);
+    *npinned = n;
+    return DL_OK;
+}
+
 int dl_space_verify(const dl_space *s, dl_err *err)
 {
     if (!s->periodic)

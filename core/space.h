@@ -69,6 +69,13 @@ int dl_space_insert(dl_space *s, int32_t i, const double p[3],
  * [fails: oom|geom] */
 int dl_space_move(dl_space *s, int32_t i, const double p[3], dl_err *err);
 
+/* Bounded: per point, bit a of fix[i] set when point i shares coordinate
+ * a with every hull facet around it, i.e. it lies on axis-aligned faces of
+ * the hull (a face of a box: one bit, an edge: two, a corner: three); 0
+ * for interior points and for points on any facet that is not axis-aligned.
+ * *npinned counts the points with a bit. [fails: oom] */
+int dl_space_hull_axes(const dl_space *s, uint8_t *fix, int32_t *npinned);
+
 /* Re-checks that the periodic triangulation is trusted (margin) and not too
  * sparse. [fails: geom] */
 int dl_space_verify(const dl_space *s, dl_err *err);

@@ -7,8 +7,9 @@
  * after peeling, with at most 12% of tets peeled: a regression bound, the
  * issue's 3% is not met, see the README), quality.before equal to the
  * quality of dl_delaunay of the originals, determinism across thread
- * counts, good input (a grid) never returned worse than it came, and
- * every bad input refused with its code and a message. */
+ * counts, good input (a grid) never returned worse than it came, the
+ * faces of a box-shaped set kept flat and whole, and every bad input
+ * refused with its code and a message. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -441,6 +442,73 @@ static void test_good_input(void)
     }
 }
 
+/* A box as CAD models give it: a jittered interior grid, jittered points
+ * on the six faces and twelve edges, exactly on them, and the corners. */
+static double *box_points(int k, int32_t *np)
+{
+    double *x = malloc(3 * sizeof *x * (size_t)(k + 1) * (k + 1) * (k + 1));
+    uint64_t st = 12345;
+    int32_t n = 0;
+    if (x == NULL)
+        return NULL;
+    for (int i = 0; i <= k; i++)
+        for (int j = 0; j <= k; j++)
+            for (int l = 0; l <= k; l++) {
+                int g[3] = {i, j, l};
+                for (int a = 0; a < 3; a++) {
+                    st = st * 6364136223846793005ull + 1442695040888963407ull;
+                    double u = (double)(st >> 11) * 0x1.0p-53 * 0.6 - 0.3;
+                    /* on a face, edge or corner: that coordinate stays */
+                    x[3 * n + a] = g[a] == 0 ? 0.0 : g[a] == k ? 1.0
+                                 : (g[a] + u) / k;
+                }
+                n++;
+            }
+    *np = n;
+    return x;
+}
+
+/* Box faces stay flat: every coordinate that was 0 or 1 is kept, nothing
+ * is peeled, the output fills the box (volumes sum to 1, and it is the
+ * Delaunay triangulation of the convex hull of its points), and the
+ * target holds. Without pinning, a tenth of the tets went to peeling. */
+static void test_box_faces(void)
+{
+    int32_t np = 0;
+    double *x = box_points(10, &np);
+    CHECK(x != NULL, "box points: out of memory");
+    if (x == NULL)
+        return;
+    dl_options o;
+    dl_result res;
+    options(&o, 0, 0.2, 2);
+    o.time_limit = 30;
+    if (run_clean(x, np, &o, &res, "box faces")) {
+        const dl_mesh *m = &res.mesh;
+        char msg[CHK_MSG] = "";
+        long kept = 0, on = 0;
+        for (int32_t i = 0; i < 3 * np; i++)
+            if (x[i] == 0.0 || x[i] == 1.0) {
+                on++;
+                kept += m->xyz[i] == x[i];
+            }
+        CHECK(kept == on, "box faces: %ld of %ld face coordinates moved",
+              on - kept, on);
+        CHECK(res.n_peeled == 0, "box faces: %d tets peeled",
+              (int)res.n_peeled);
+        CHECK(chk_delaunay(m, CHK_HULL, msg) == 0, "box faces: %s", msg);
+        double sum = 0;
+        CHECK(chk_volume(m, &sum, NULL, msg) == 0 && fabs(sum - 1) < 1e-9,
+              "box faces: volume %.17g, want 1 (%s)", sum, msg);
+        check_impact(x, &res, &o, "box faces");
+        double after = chk_min_dihedral(m, NULL);
+        CHECK(after >= TARGET, "box faces: min dihedral %.6f < %.1f", after,
+              TARGET);
+        dl_result_free(&res);
+    }
+    free(x);
+}
+
 /* ---- bad inputs ---- */
 
 /* what: the case; needle: a word the message must contain (the reason). */
@@ -577,5 +645,6 @@ int main(void)
     test_families();
     test_default_target();
     test_good_input();
+    test_box_faces();
     TEST_REPORT("test_clean");
 }
