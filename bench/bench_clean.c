@@ -85,7 +85,7 @@ static double now_seconds(void)
 
 static void usage(void)
 {
-    fprintf(stderr, "usage: bench_clean {jittered|poisson|grid|uniform} "
+    fprintf(stderr, "usage: bench_clean {jittered|poisson|grid|uniform|box} "
             "{periodic|bounded} N [--target D] [--time-limit S]\n"
             "       [--threads T] [--max-impact F] [--seed S] "
             "[--tg-repeat R] [--tsv] [--header]\n");

@@ -49,7 +49,7 @@ static double now_seconds(void)
 
 static void usage(void)
 {
-    fprintf(stderr, "usage: bench_json [{jittered|poisson|grid|uniform} "
+    fprintf(stderr, "usage: bench_json [{jittered|poisson|grid|uniform|box} "
             "{periodic|bounded} N] [--target D]\n"
             "       [--time-limit S] [--threads T] [--max-impact F] "
             "[--tsv] [--header]\n");

@@ -12,7 +12,7 @@
 
 
 static const char USAGE[] =
-    "desliver gen {grid|jittered|poisson|uniform} N [--jitter A] "
+    "desliver gen {grid|jittered|poisson|uniform|box} N [--jitter A] "
     "[--periodic] [--seed S] [-o FILE]";
 
 typedef struct gen_args {

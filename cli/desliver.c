@@ -11,7 +11,7 @@
 
 static const char USAGE[] =
     "usage: desliver COMMAND [ARGS]\n"
-    "  gen {grid|jittered|poisson|uniform} N [--jitter A] [--periodic]\n"
+    "  gen {grid|jittered|poisson|uniform|box} N [--jitter A] [--periodic]\n"
     "      [--seed S] [-o FILE]            deterministic test point sets\n"
     "  clean IN [-o OUT] [--max-impact F] [--target-dihedral D]\n"
     "      [--time-limit S] [--seed S] [--threads N] [--peel|--no-peel]\n"

@@ -16,18 +16,20 @@
 
 int dl_gen_kind_parse(const char *name, dl_gen_kind *kind, dl_err *err)
 {
-    static const char *names[] = { "grid", "jittered", "poisson", "uniform" };
+    static const char *names[] = { "grid", "jittered", "poisson", "uniform",
+                                   "box" };
     static const dl_gen_kind kinds[] = { DL_GEN_GRID, DL_GEN_JITTERED,
-                                         DL_GEN_POISSON, DL_GEN_UNIFORM };
+                                         DL_GEN_POISSON, DL_GEN_UNIFORM,
+                                         DL_GEN_BOX };
     if (name == NULL)
         return dl_err_set(err, DL_EINPUT, "generator: missing name");
-    for (int i = 0; i < 4; i++)
+    for (int i = 0; i < 5; i++)
         if (strcmp(name, names[i]) == 0) {
             *kind = kinds[i];
             return DL_OK;
         }
     return dl_err_set(err, DL_EINPUT, "generator '%.64s': unknown (expected "
-                      "grid, jittered, poisson or uniform)", name);
+                      "grid, jittered, poisson, uniform or box)", name);
 }
 
 /* ---- PRNG ---------------------------------------------------------- */
@@ -846,6 +848,25 @@ static int gen_poisson(int64_t n, int periodic, rng *r, double **xyz,
 
 /* ---- entry point --------------------------------------------------- */
 
+/* Grid points i / k for i = 0..k, x fastest, jittered as in gen_grid but
+ * for the coordinates 0 and 1, which stay on their faces. */
+static void gen_box(int64_t k, double jitter, rng *r, double *xyz)
+{
+    int64_t p = 0;
+    double dk = (double)k;
+    for (int64_t iz = 0; iz <= k; iz++)
+        for (int64_t iy = 0; iy <= k; iy++)
+            for (int64_t ix = 0; ix <= k; ix++, p++) {
+                int64_t idx[3] = { ix, iy, iz };
+                for (int j = 0; j < 3; j++) {
+                    double c = (double)idx[j];
+                    if (idx[j] > 0 && idx[j] < k && jitter > 0.0)
+                        c += jitter * (2.0 * rng_unit(r) - 1.0);
+                    xyz[3 * p + j] = idx[j] == k ? 1.0 : c / dk;
+                }
+            }
+}
+
 int dl_gen_points(dl_gen_kind kind, int64_t n, double jitter, int periodic,
                   uint64_t seed, double **xyz, int32_t *np_out, dl_err *err)
 {
@@ -854,7 +875,8 @@ int dl_gen_points(dl_gen_kind kind, int64_t n, double jitter, int periodic,
     if (n < 1 || n > INT32_MAX)
         return dl_err_set(err, DL_EINPUT, "n = %lld: must be in [1, %d]",
                           (long long)n, INT32_MAX);
-    if (kind == DL_GEN_JITTERED && !(jitter >= 0.0 && jitter <= 0.5))
+    if ((kind == DL_GEN_JITTERED || kind == DL_GEN_BOX) &&
+        !(jitter >= 0.0 && jitter <= 0.5))
         return dl_err_set(err, DL_EINPUT, "jitter = %.17g: must be in "
                           "[0, 0.5]", jitter);
     rng r;
@@ -873,6 +895,17 @@ int dl_gen_points(dl_gen_kind kind, int64_t n, double jitter, int periodic,
             return dl_err_set(err, DL_EINPUT, "n = %lld: the nearest cube "
                               "%lld^3 exceeds %d points", (long long)n,
                               (long long)k, INT32_MAX);
+    } else if (kind == DL_GEN_BOX) {
+        if (periodic)
+            return dl_err_set(err, DL_EINPUT, "box: a bounded family (its "
+                              "points lie on the faces of the cube)");
+        k = nearest_cube_root(n) - 1;
+        k = k < 1 ? 1 : k;
+        np = (k + 1) * (k + 1) * (k + 1);
+        if (np > INT32_MAX)
+            return dl_err_set(err, DL_EINPUT, "n = %lld: %lld^3 points "
+                              "exceed %d", (long long)n, (long long)(k + 1),
+                              INT32_MAX);
     } else if (kind != DL_GEN_UNIFORM) {
         return dl_err_set(err, DL_EINPUT, "generator kind %d: unknown",
                           (int)kind);
@@ -883,6 +916,8 @@ int dl_gen_points(dl_gen_kind kind, int64_t n, double jitter, int periodic,
                           k ? "grid" : "uniform", (long long)np);
     if (kind == DL_GEN_UNIFORM)
         gen_uniform(np, &r, p);
+    else if (kind == DL_GEN_BOX)
+        gen_box(k, jitter, &r, p);
     else
         gen_grid(k, kind == DL_GEN_JITTERED ? jitter : 0.0, periodic, &r, p);
     *xyz = p;

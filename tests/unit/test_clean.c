@@ -442,32 +442,6 @@ static void test_good_input(void)
     }
 }
 
-/* A box as CAD models give it: a jittered interior grid, jittered points
- * on the six faces and twelve edges, exactly on them, and the corners. */
-static double *box_points(int k, int32_t *np)
-{
-    double *x = malloc(3 * sizeof *x * (size_t)(k + 1) * (k + 1) * (k + 1));
-    uint64_t st = 12345;
-    int32_t n = 0;
-    if (x == NULL)
-        return NULL;
-    for (int i = 0; i <= k; i++)
-        for (int j = 0; j <= k; j++)
-            for (int l = 0; l <= k; l++) {
-                int g[3] = {i, j, l};
-                for (int a = 0; a < 3; a++) {
-                    st = st * 6364136223846793005ull + 1442695040888963407ull;
-                    double u = (double)(st >> 11) * 0x1.0p-53 * 0.6 - 0.3;
-                    /* on a face, edge or corner: that coordinate stays */
-                    x[3 * n + a] = g[a] == 0 ? 0.0 : g[a] == k ? 1.0
-                                 : (g[a] + u) / k;
-                }
-                n++;
-            }
-    *np = n;
-    return x;
-}
-
 /* Box faces stay flat: every coordinate that was 0 or 1 is kept, nothing
  * is peeled, the output fills the box (volumes sum to 1, and it is the
  * Delaunay triangulation of the convex hull of its points), and the
@@ -475,8 +449,10 @@ static double *box_points(int k, int32_t *np)
 static void test_box_faces(void)
 {
     int32_t np = 0;
-    double *x = box_points(10, &np);
-    CHECK(x != NULL, "box points: out of memory");
+    double *x = NULL;
+    dl_err e = {0, ""};
+    CHECK(dl_gen_points(DL_GEN_BOX, 1331, 0.3, 0, 5, &x, &np, &e) == DL_OK
+          && np == 1331, "gen box: %s", e.msg);
     if (x == NULL)
         return;
     dl_options o;

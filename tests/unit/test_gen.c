@@ -28,10 +28,12 @@ static int gen(dl_gen_kind kind, int64_t n, double jitter, int periodic,
 
 static void test_parse(void)
 {
-    static const char *names[] = { "grid", "jittered", "poisson", "uniform" };
+    static const char *names[] = { "grid", "jittered", "poisson", "uniform",
+                                   "box" };
     static const dl_gen_kind kinds[] = { DL_GEN_GRID, DL_GEN_JITTERED,
-                                         DL_GEN_POISSON, DL_GEN_UNIFORM };
-    for (int i = 0; i < 4; i++) {
+                                         DL_GEN_POISSON, DL_GEN_UNIFORM,
+                                         DL_GEN_BOX };
+    for (int i = 0; i < 5; i++) {
         dl_gen_kind k = (dl_gen_kind)-1;
         CHECK(dl_gen_kind_parse(names[i], &k, NULL) == DL_OK && k == kinds[i],
               "parse %s", names[i]);
@@ -71,6 +73,37 @@ static void test_bad_args(void)
     expect_input_error(DL_GEN_JITTERED, 100, -0.1, "jitter");
     expect_input_error(DL_GEN_JITTERED, 100, NAN, "jitter");
     expect_input_error((dl_gen_kind)99, 100, 0.3, "kind");
+    expect_input_error(DL_GEN_BOX, 100, 0.6, "jitter");
+}
+
+/* box: (k+1)^3 points in [0,1]^3, each face of the cube holding exactly
+ * (k+1)^2 of them (coordinates exactly 0 or 1), the rest strictly inside
+ * and within the jitter of their grid point; periodic refused. */
+static void test_box(void)
+{
+    double *x = NULL;
+    int32_t np = 0;
+    if (gen(DL_GEN_BOX, 1000, 0.3, 0, 4, &x, &np))
+        return;
+    CHECK(np == 1000, "box 1000: %d points", (int)np);
+    long on[3][2] = {{0, 0}, {0, 0}, {0, 0}}, bad = 0;
+    for (int32_t i = 0; i < np; i++)
+        for (int a = 0; a < 3; a++) {
+            double c = x[3 * i + a];
+            on[a][0] += c == 0.0;
+            on[a][1] += c == 1.0;
+            double g = c * 9, off = g - floor(g + 0.5);
+            bad += !(c >= 0 && c <= 1) || fabs(off) > 0.3 + 1e-12;
+        }
+    for (int a = 0; a < 3; a++)
+        CHECK(on[a][0] == 100 && on[a][1] == 100, "box axis %d: %ld at 0, "
+              "%ld at 1, want 100", a, on[a][0], on[a][1]);
+    CHECK(bad == 0, "box: %ld coordinates off the jittered grid", bad);
+    free(x);
+    dl_err err = { 0 };
+    CHECK(dl_gen_points(DL_GEN_BOX, 1000, 0.3, 1, 4, &x, &np, &err)
+          == DL_EINPUT && strstr(err.msg, "bounded") != NULL && x == NULL,
+          "periodic box: %s", err.msg);
 }
 
 /* The k with k^3 closest to n, by search. */
@@ -219,9 +252,10 @@ static void test_uniform(void)
 static void test_determinism(void)
 {
     const dl_gen_kind kinds[] = { DL_GEN_GRID, DL_GEN_JITTERED,
-                                  DL_GEN_POISSON, DL_GEN_UNIFORM };
-    for (int i = 0; i < 4; i++)
-        for (int per = 0; per <= 1; per++) {
+                                  DL_GEN_POISSON, DL_GEN_UNIFORM,
+                                  DL_GEN_BOX };
+    for (int i = 0; i < 5; i++)
+        for (int per = 0; per <= (kinds[i] != DL_GEN_BOX); per++) {
             double *a, *b, *c;
             int32_t na, nb, nc;
             if (gen(kinds[i], 3000, 0.3, per, 11, &a, &na))
@@ -468,6 +502,7 @@ int main(void)
     test_grid();
     test_jittered();
     test_uniform();
+    test_box();
     test_determinism();
     test_poisson();
     test_timing();
