@@ -593,11 +593,12 @@ components:
         repair_moves: { type: integer }
         repair_stopped:
           type: string
-          enum: [target, converged, time_limit, round_limit, none]
+          enum: [target, ceiling, converged, time_limit, round_limit, none]
           description: >-
-            why the repair stopped: the target was reached, five rounds made
-            no progress, the time limit or the cap of 1000 rounds was hit,
-            or no repair ran (max_impact 0). Only time_limit makes the
+            why the repair stopped: the target was reached, or without a
+            target the worst tet reached 30 degrees (ceiling), five rounds
+            made no progress, the time limit or the cap of 1000 rounds was
+            hit, or no repair ran (max_impact 0). Only time_limit makes the
             output depend on the machine.
         reverted:
           type: boolean

@@ -61,9 +61,11 @@ typedef struct dl_result {
     int32_t repair_rounds;   /* repair rounds run */
     int32_t repair_moves;    /* accepted repair moves */
     const char *repair_stop; /* why the repair stopped (static string):
-                                "target" reached, "converged" (no progress
-                                in 5 rounds), "time_limit", "round_limit"
-                                (1000 rounds), or "none" (max_impact 0).
+                                "target" reached, "ceiling" (no target,
+                                and the worst tet reached 30 degrees),
+                                "converged" (no progress in 5 rounds),
+                                "time_limit", "round_limit" (1000 rounds),
+                                or "none" (max_impact 0).
                                 Only "time_limit"
                                 makes the output depend on the machine. */
     int reverted;            /* 1: the moved points came out worse than the
