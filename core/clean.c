@@ -292,9 +292,11 @@ static int run_phases(run *r, const double *xyz)
     phase_done(r, DL_PHASE_DELAUNAY);
     dl_engine_nn(e);
     phase_done(r, DL_PHASE_NN);
-    if (o->target_dihedral > 0 &&
-        r->res->before.min_dihedral.min >= o->target_dihedral) {
-        e->repair_stop = "target"; /* nothing to do: no point moves */
+    double goal = o->target_dihedral > 0 ? o->target_dihedral
+                                         : DL_REPAIR_CEILING;
+    if (r->res->before.min_dihedral.min >= goal) {
+        /* nothing to do: no point moves */
+        e->repair_stop = o->target_dihedral > 0 ? "target" : "ceiling";
         return finish(r, xyz);
     }
     if ((rc = progress(r, "pass", 0)) != DL_OK)

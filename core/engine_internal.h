@@ -96,6 +96,13 @@ int dl_pass_run(dl_engine *e);
  * and keeps e->cur in step. [fails: oom|internal] */
 int dl_repair_run(dl_engine *e);
 
+/* Without a target, a worst tet this good ends the repair (and an input
+ * already this good is returned as it is): well-spaced sets would otherwise
+ * creep on by tenths of a degree until the time limit (a 1k-point
+ * Poisson-disk set: 36 degrees after 60 s, against 31 in under 3 s), and
+ * 30 degrees is far beyond any sliver bar. */
+#define DL_REPAIR_CEILING 30.0
+
 /* Without a target, tets of a bounded set's skin below this many degrees
  * are left to peeling (repair.c, peel.c). */
 #define DL_SKIN_DIHEDRAL 18.0

@@ -19,11 +19,6 @@
 #define REPAIR_PATIENCE 5 /* rounds without progress before giving up */
 #define REPAIR_GAIN 0.1  /* progress: the worst rises this many degrees */
 #define REPAIR_SHRINK 0.2 /* or the shortfall below thr falls by this */
-/* Without a target, a worst tet this good ends the repair: well-spaced sets
- * would otherwise creep on by tenths of a degree until the time limit (a
- * 1k-point Poisson-disk set: 36 degrees after 60 s, against 31 in under
- * 3 s), and 30 degrees is far beyond any sliver bar. */
-#define REPAIR_ENOUGH 30.0
 
 typedef struct repair {
     dl_engine *e;
@@ -392,7 +387,7 @@ int dl_repair_run(dl_engine *e)
     for (int32_t s = 0; rc == DL_OK && s < dl_tri_nslots(e->sp.tri); s++)
         r.q[s] = slot_quality(&r, s);
     double target = e->opt->target_dihedral, thr = target;
-    double stop_at = target > 0 ? target : REPAIR_ENOUGH;
+    double stop_at = target > 0 ? target : DL_REPAIR_CEILING;
     const char *reached = target > 0 ? "target" : "ceiling";
     int stalled = 0; /* rounds in a row without progress */
     for (r.round = 0; rc == DL_OK && r.round < REPAIR_ROUNDS; r.round++) {

@@ -389,9 +389,10 @@ static void test_default_target(void)
 }
 
 /* A grid is good to begin with (35 degrees), but cospherical everywhere,
- * so the pass moves every point and the result comes out worse: the
- * original points and tets must come back (reverted), and with a target
- * the grid already meets, nothing may move at all. Checked against
+ * so the pass moves every point and the result comes out worse. With a
+ * target it meets, or none (it is past the 30-degree ceiling), nothing may
+ * move; with a target beyond reach the moved points come out worse and the
+ * original points and tets must come back (reverted). Checked against
  * dl_delaunay of the same points, tet for tet. */
 static void expect_original(const double *x, int32_t np, const dl_options *o,
                             const char *label, int want_reverted)
@@ -434,10 +435,14 @@ static void test_good_input(void)
         options(&o, periodic, 0.2, 2);
         expect_original(x, np, &o, periodic ? "periodic grid, target 18"
                                             : "bounded grid, target 18", 0);
-        o.target_dihedral = 0;
-        o.time_limit = 5; /* reverting is decided at the end, whenever */
+        o.target_dihedral = 0; /* 35 degrees is past the 30 ceiling */
         expect_original(x, np, &o, periodic ? "periodic grid, no target"
-                                            : "bounded grid, no target", 1);
+                                            : "bounded grid, no target", 0);
+        o.target_dihedral = 40; /* beyond reach: moved, then reverted */
+        o.time_limit = 5; /* reverting is decided at the end, whenever */
+        o.peel = 0; /* else the hull tets below 40 go, as the target asks */
+        expect_original(x, np, &o, periodic ? "periodic grid, target 40"
+                                            : "bounded grid, target 40", 1);
         free(x);
     }
 }
