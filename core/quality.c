@@ -194,36 +194,6 @@ void dl_tet_quality(const double *a, const double *b, const double *c,
     q->volume = ldexp(s.det / 6.0, 3 * s.ex);
 }
 
-int dl_tet_circumball(const double *a, const double *b, const double *c,
-                      const double *d, double ctr[3], double *r2)
-{
-    double u[3], v[3], w[3];
-    for (int j = 0; j < 3; j++) {
-        u[j] = b[j] - a[j];
-        v[j] = c[j] - a[j];
-        w[j] = d[j] - a[j];
-    }
-    double uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-    double vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-    double ww = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
-    double vw[3] = {v[1] * w[2] - v[2] * w[1], v[2] * w[0] - v[0] * w[2],
-                    v[0] * w[1] - v[1] * w[0]};
-    double wu[3] = {w[1] * u[2] - w[2] * u[1], w[2] * u[0] - w[0] * u[2],
-                    w[0] * u[1] - w[1] * u[0]};
-    double uv[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
-                    u[0] * v[1] - u[1] * v[0]};
-    double det = 2 * (u[0] * vw[0] + u[1] * vw[1] + u[2] * vw[2]);
-    if (det == 0)
-        return 0;
-    double x[3];
-    for (int j = 0; j < 3; j++)
-        x[j] = (uu * vw[j] + vv * wu[j] + ww * uv[j]) / det;
-    for (int j = 0; j < 3; j++)
-        ctr[j] = a[j] + x[j];
-    *r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
-    return 1;
-}
-
 void dl_quality_init(dl_quality *q)
 {
     memset(q, 0, sizeof *q);

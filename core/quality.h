@@ -30,13 +30,6 @@ void dl_tet_quality(const double *a, const double *b, const double *c,
 double dl_tet_min_dihedral(const double *a, const double *b, const double *c,
                            const double *d);
 
-/* Circumcentre and squared circumradius of abcd in floating point (for
- * tests with slack: the periodic margin, the repair's search for points
- * that could enter a ball); returns 0 for a (numerically) flat tet.
- * [fails: none] */
-int dl_tet_circumball(const double *a, const double *b, const double *c,
-                      const double *d, double ctr[3], double *r2);
-
 /* Histogram layout, fixed so that reports can be compared. */
 #define DL_HIST_DIHEDRAL 90  /* min dihedral: 1-degree bins over [0, 90) */
 #define DL_HIST_SIGMA 50     /* sigma_norm: bins of 0.1 over [0, 5); >= 5 in

@@ -147,6 +147,38 @@ double dl_space_min_dihedral(const dl_space *s, int32_t t)
                                x + 3 * (size_t)v[2], x + 3 * (size_t)v[3]);
 }
 
+/* Circumcentre and squared radius in floating point (for the margin test,
+ * which has slack); returns 0 for a (numerically) flat tet. */
+static int circumball(const double *a, const double *b, const double *c,
+                      const double *d, double ctr[3], double *r2)
+{
+    double u[3], v[3], w[3];
+    for (int j = 0; j < 3; j++) {
+        u[j] = b[j] - a[j];
+        v[j] = c[j] - a[j];
+        w[j] = d[j] - a[j];
+    }
+    double uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+    double vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    double ww = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+    double vw[3] = {v[1] * w[2] - v[2] * w[1], v[2] * w[0] - v[0] * w[2],
+                    v[0] * w[1] - v[1] * w[0]};
+    double wu[3] = {w[1] * u[2] - w[2] * u[1], w[2] * u[0] - w[0] * u[2],
+                    w[0] * u[1] - w[1] * u[0]};
+    double uv[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                    u[0] * v[1] - u[1] * v[0]};
+    double det = 2 * (u[0] * vw[0] + u[1] * vw[1] + u[2] * vw[2]);
+    if (det == 0)
+        return 0;
+    double x[3];
+    for (int j = 0; j < 3; j++)
+        x[j] = (uu * vw[j] + vv * wu[j] + ww * uv[j]) / det;
+    for (int j = 0; j < 3; j++)
+        ctr[j] = a[j] + x[j];
+    *r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+    return 1;
+}
+
 /* 0: trusted; 1: margin too small (grow it); DL_EGEOM: too sparse. */
 static int check_margin(const dl_space *s, dl_err *err)
 {
@@ -159,7 +191,7 @@ static int check_margin(const dl_space *s, dl_err *err)
             continue;
         const int32_t *v = tv + 4 * (size_t)t;
         double c[3], r2;
-        if (!dl_tet_circumball(x + 3 * v[0], x + 3 * v[1], x + 3 * v[2],
+        if (!circumball(x + 3 * v[0], x + 3 * v[1], x + 3 * v[2],
                         x + 3 * v[3], c, &r2)) {
             grow = 1;
             continue;
