@@ -304,17 +304,6 @@ static int still_there(const repair *r, const bad *b)
     return memcmp(v, b->v, sizeof b->v) == 0;
 }
 
-static double current_min(const repair *r)
-{
-    const dl_tri *t = r->e->sp.tri;
-    const int32_t *tv = dl_tri_tets(t);
-    double m = 90;
-    for (int32_t s = 0; s < dl_tri_nslots(t); s++)
-        if (tv[4 * (size_t)s] != DL_DEAD && r->q[s] < m)
-            m = r->q[s];
-    return m;
-}
-
 static int time_is_up(const dl_engine *e)
 {
     return e->opt->time_limit > 0 &&
@@ -357,15 +346,21 @@ static int run_round(repair *r, double thr, int effort, int32_t *moves)
     return err;
 }
 
-/* How far the tets below thr fall short of it, in all. */
-static double shortfall(const repair *r, double thr)
+/* How far the tets below thr fall short of it, in all; with worst != NULL
+ * also the worst tet (one pass over the slots for both). */
+static double shortfall(const repair *r, double thr, double *worst)
 {
     const dl_tri *t = r->e->sp.tri;
     const int32_t *tv = dl_tri_tets(t);
-    double d = 0;
+    double d = 0, m = 90;
     for (int32_t s = 0; s < dl_tri_nslots(t); s++)
-        if (tv[4 * (size_t)s] != DL_DEAD && r->q[s] < thr)
-            d += thr - r->q[s];
+        if (tv[4 * (size_t)s] != DL_DEAD) {
+            double q = r->q[s];
+            m = q < m ? q : m;
+            d += q < thr ? thr - q : 0;
+        }
+    if (worst != NULL)
+        *worst = m;
     return d;
 }
 
@@ -390,8 +385,10 @@ int dl_repair_run(dl_engine *e)
     double stop_at = target > 0 ? target : DL_REPAIR_CEILING;
     const char *reached = target > 0 ? "target" : "ceiling";
     int stalled = 0; /* rounds in a row without progress */
+    double gmin = 90; /* the worst tet, before each round */
+    if (rc == DL_OK)
+        shortfall(&r, 0, &gmin);
     for (r.round = 0; rc == DL_OK && r.round < REPAIR_ROUNDS; r.round++) {
-        double gmin = current_min(&r);
         e->repair_stop = "converged";
         if (gmin >= stop_at) {
             e->repair_stop = reached;
@@ -399,13 +396,13 @@ int dl_repair_run(dl_engine *e)
         }
         if (target <= 0)
             thr = gmin + REPAIR_STEP;
-        double before = shortfall(&r, thr);
+        double before = shortfall(&r, thr, NULL), after;
         int32_t moves = 0;
         rc = run_round(&r, thr, 2 * stalled, &moves);
         e->repair_rounds++;
         if (rc != DL_OK)
             break;
-        double after = current_min(&r);
+        double left = shortfall(&r, thr, &after);
         if (e->opt->progress &&
             e->opt->progress(e->opt->progress_ctx, "repair",
                              target > 0 ? fmin(1.0, after / target) : 0.5))
@@ -419,8 +416,9 @@ int dl_repair_run(dl_engine *e)
             break;
         }
         int progress = moves > 0 && (after >= gmin + REPAIR_GAIN ||
-                       shortfall(&r, thr) <= (1 - REPAIR_SHRINK) * before);
+                       left <= (1 - REPAIR_SHRINK) * before);
         stalled = progress ? 0 : stalled + 1;
+        gmin = after;
         if (stalled == REPAIR_PATIENCE)
             break; /* each round rotates the candidates: give it a few */
     }
