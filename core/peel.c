@@ -83,20 +83,14 @@ static void peel_one(peeler *p, int32_t t)
  * with four boundary vertices. */
 static void initial_boundary(peeler *p, uint8_t *touch)
 {
-    const dl_tri *tri = p->s->tri;
-    const int32_t *tv = dl_tri_tets(tri), *nb = dl_tri_nbrs(tri);
-    int32_t ns = dl_tri_nslots(tri);
+    const int32_t *tv = dl_tri_tets(p->s->tri);
+    int32_t ns = dl_tri_nslots(p->s->tri);
     for (int32_t t = 0; t < ns; t++) {
-        const int32_t *v = tv + 4 * (size_t)t;
-        if (v[0] == DL_DEAD)
-            continue;
-        for (int k = 0; k < 4; k++)
-            if (v[k] == DL_VINF) {
-                for (int j = 0; j < 4; j++)
-                    if (j != k)
-                        p->bvert[v[j]] = 1;
-                touch[nb[4 * (size_t)t + k] >> 2] = 1;
-            }
+        int32_t f[3], behind;
+        if (dl_space_hull_facet(p->s, t, f, &behind)) {
+            p->bvert[f[0]] = p->bvert[f[1]] = p->bvert[f[2]] = 1;
+            touch[behind] = 1;
+        }
     }
     for (int32_t t = 0; t < ns; t++) {
         const int32_t *v = tv + 4 * (size_t)t;

@@ -209,24 +209,33 @@ static int check_margin(const dl_space *s, dl_err *err)
     return grow;
 }
 
+int dl_space_hull_facet(const dl_space *s, int32_t t, int32_t f[3],
+                        int32_t *behind)
+{
+    const int32_t *v = dl_tri_tets(s->tri) + 4 * (size_t)t;
+    if (v[0] == DL_DEAD)
+        return 0;
+    for (int k = 0; k < 4; k++)
+        if (v[k] == DL_VINF) {
+            for (int j = 0, m = 0; j < 4; j++)
+                if (j != k)
+                    f[m++] = v[j];
+            *behind = dl_tri_nbrs(s->tri)[4 * (size_t)t + k] >> 2;
+            return 1;
+        }
+    return 0;
+}
+
 int dl_space_hull_axes(const dl_space *s, uint8_t *fix, int32_t *npinned)
 {
     uint8_t *tilted = calloc((size_t)s->n + 1, 1); /* on a tilted facet */
     if (tilted == NULL)
         return DL_ENOMEM;
     memset(fix, 0, (size_t)s->n);
-    const int32_t *tv = dl_tri_tets(s->tri);
     const double *x = dl_tri_xyz(s->tri);
     for (int32_t t = 0; t < dl_tri_nslots(s->tri); t++) {
-        const int32_t *v = tv + 4 * (size_t)t;
-        int32_t f[3], m = 0, inf = 0;
-        for (int k = 0; k < 4; k++) {
-            if (v[k] == DL_VINF)
-                inf = 1;
-            else if (m < 3)
-                f[m++] = v[k];
-        }
-        if (v[0] == DL_DEAD || !inf)
+        int32_t f[3], behind;
+        if (!dl_space_hull_facet(s, t, f, &behind))
             continue;
         unsigned mask = 0;
         for (int a = 0; a < 3; a++)

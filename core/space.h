@@ -69,6 +69,12 @@ int dl_space_insert(dl_space *s, int32_t i, const double p[3],
  * [fails: oom|geom] */
 int dl_space_move(dl_space *s, int32_t i, const double p[3], dl_err *err);
 
+/* Bounded: is slot t an infinite tet? Then f receives the three vertices
+ * of its hull facet and *behind the finite tet on the other side of it.
+ * [fails: none] */
+int dl_space_hull_facet(const dl_space *s, int32_t t, int32_t f[3],
+                        int32_t *behind);
+
 /* Bounded: per point, bit a of fix[i] set when point i shares coordinate
  * a with every hull facet around it, i.e. it lies on axis-aligned faces of
  * the hull (a face of a box: one bit, an edge: two, a corner: three); 0
