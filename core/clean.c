@@ -315,9 +315,21 @@ static int run_phases(run *r, const double *xyz)
     phase_done(r, DL_PHASE_REBUILD);
     if (e->phi > 0 && (rc = dl_repair_run(e)) != DL_OK)
         return dl_err_set(err, rc, "repair failed: %s", dl_strerror(rc));
-    if ((rc = dl_space_verify(&e->sp, err)) != DL_OK)
-        return rc;
     phase_done(r, DL_PHASE_REPAIR);
+    if (e->repair_moves > 0) {
+        /* the repair's moves leave the tets in slots that depend on how
+         * many threads made them; a fresh build of the same points puts
+         * them where the thread count has no say */
+        dl_space_free(&e->sp);
+        rc = dl_space_build(&e->sp, e->cur, e->n, o->periodic, o->box,
+                            o->seed, err);
+        e->sp.label = r->perm;
+        phase_done(r, DL_PHASE_REBUILD);
+    } else {
+        rc = dl_space_verify(&e->sp, err);
+    }
+    if (rc != DL_OK)
+        return rc;
     return finish(r, xyz);
 }
 

@@ -1098,3 +1098,42 @@ int dl_tri_check(const dl_tri *t, int full, dl_err *err)
     }
     return DL_OK;
 }
+
+/* ---------- copies ---------- */
+
+dl_tri *dl_tri_clone(const dl_tri *src, dl_err *err)
+{
+    if (src->in_tx) {
+        dl_err_set(err, DL_EINTERNAL, "cloning a triangulation inside a "
+                   "transaction");
+        return NULL;
+    }
+    dl_tri *t = dl_tri_new(err);
+    if (t == NULL)
+        return NULL;
+    if (reserve_points(t, src->np) != DL_OK ||
+        grow_tets(t, src->ns) != DL_OK) {
+        dl_tri_free(t);
+        oom(err);
+        return NULL;
+    }
+    if (src->np > 0) {
+        memcpy(t->xyz, src->xyz, (size_t)src->np * 3 * sizeof *t->xyz);
+        memcpy(t->vtet, src->vtet, (size_t)src->np * sizeof *t->vtet);
+    }
+    if (src->ns > 0) {
+        memcpy(t->tet, src->tet, (size_t)src->ns * 4 * sizeof *t->tet);
+        memcpy(t->nbr, src->nbr, (size_t)src->ns * 4 * sizeof *t->nbr);
+        memcpy(t->mark, src->mark, (size_t)src->ns * sizeof *t->mark);
+        memcpy(t->born, src->born, (size_t)src->ns * sizeof *t->born);
+    }
+    t->np = src->np;
+    t->ns = src->ns;
+    t->tx_id = src->tx_id;
+    t->stamp = src->stamp;
+    t->free_head = src->free_head;
+    t->last = src->last;
+    t->rng = src->rng;
+    return t;
+}
+

@@ -130,4 +130,11 @@ void dl_candidate_rotation(uint64_t seed, int32_t i, double rot[9]);
 int dl_parallel_for(int threads, int32_t n, void (*fn)(void *, int32_t),
                     void *ctx);
 
+/* Runs fn(ctx, k) for k in [0, n), n <= 64, each on a thread of its own
+ * (the caller's for k = 0), for work that keeps per-thread state such as
+ * a copy of the triangulation. A thread that cannot be started has its k
+ * run by the caller afterwards, so fn must not wait for the others.
+ * [fails: internal (n > 64)] */
+int dl_parallel_each(int n, void (*fn)(void *, int32_t), void *ctx);
+
 #endif

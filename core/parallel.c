@@ -58,6 +58,41 @@ int dl_parallel_for(int threads, int32_t n, void (*fn)(void *, int32_t),
     return DL_OK;
 }
 
+typedef struct each {
+    void (*fn)(void *, int32_t);
+    void *ctx;
+    int32_t k;
+} each;
+
+static void *each_main(void *arg)
+{
+    each *a = arg;
+    a->fn(a->ctx, a->k);
+    return NULL;
+}
+
+int dl_parallel_each(int n, void (*fn)(void *, int32_t), void *ctx)
+{
+    enum { MAX = 64 };
+    if (n > MAX)
+        return DL_EINTERNAL;
+    pthread_t tid[MAX];
+    each arg[MAX];
+    int started[MAX] = {0};
+    for (int k = 1; k < n; k++) {
+        arg[k] = (each){fn, ctx, k};
+        started[k] = pthread_create(&tid[k], NULL, each_main, &arg[k]) == 0;
+    }
+    fn(ctx, 0);
+    for (int k = 1; k < n; k++) {
+        if (started[k])
+            pthread_join(tid[k], NULL);
+        else
+            fn(ctx, k); /* no thread for it: the caller runs it after */
+    }
+    return DL_OK;
+}
+
 double dl_engine_now(void)
 {
     struct timespec ts;

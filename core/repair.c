@@ -6,8 +6,21 @@
  * that filled the hole p left and those p' then conflicted with. Only moves
  * that raise that local minimum are kept, so the global minimum never goes
  * down. Candidates lie in the ball of radius phi N(p) around p's ORIGINAL
- * position, so repeated moves never drift past the impact bound. */
+ * position, so repeated moves never drift past the impact bound.
+ *
+ * In parallel: space is cut into blocks a few spacings wide, coloured by the
+ * parity of their grid coordinates. The blocks of one colour are repaired
+ * at once, each thread in its own copy of the triangulation, and a move may
+ * only change tets whose vertices all lie in its block's zone (the block
+ * grown by half its width on every side). The zones of one colour are
+ * disjoint, so what a block does depends on nothing another block of its
+ * colour does, and the result is the same whatever the thread count. After
+ * each colour every copy replays the moves the others made. Odd rounds shift
+ * the grid by half a block, so no tet stays on the edge of a zone. Tet slots
+ * differ between copies, so nothing depends on them: tets are named by
+ * their vertices. */
 #include <math.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -19,20 +32,197 @@
 #define REPAIR_PATIENCE 5 /* rounds without progress before giving up */
 #define REPAIR_GAIN 0.1  /* progress: the worst rises this many degrees */
 #define REPAIR_SHRINK 0.2 /* or the shortfall below thr falls by this */
+#define REPAIR_BLOCK 4.0 /* block width, in mean point spacings */
+#define REPAIR_COPIES 4  /* at most this many threads, each with a copy of
+                          * the triangulation (300 MB at 1M points) */
 
-typedef struct repair {
-    dl_engine *e;
-    double *q;       /* per tet slot: min dihedral of kept tets, else 90 */
+/* The blocks: nb[a] per axis of width w[a] from lo[a]; periodic grids
+ * wrap around len[a] (with an even nb, so parity colours match across the
+ * wrap). A round's grid is shifted by shift blocks (0 or 1/2). */
+typedef struct grid {
+    int periodic;
+    int32_t nb[3];
+    double lo[3], w[3], len[3];
+} grid;
+
+typedef struct move {
+    int32_t i;
+    double x[3];
+} move;
+
+/* One thread's state: its copy of the triangulation (worker 0 works on the
+ * engine's own) and what it did. */
+typedef struct worker {
+    dl_space sp;
+    double *q;       /* per tet slot of sp: min dihedral of kept tets, else 90 */
     int32_t qcap;
-    double cand[DL_NCAND][3];
-    int32_t round;
-} repair;
+    move *log;       /* moves made in the current colour, for the others */
+    int32_t nlog, caplog;
+    int32_t moves;   /* moves made in the current round */
+    int zone_hit;    /* a candidate of the current tet was outside its zone */
+    int32_t *late;   /* tets that only their zone kept from moving */
+    int32_t nlate, caplate;
+    int err;
+} worker;
 
 typedef struct bad {
     double q;
-    int32_t slot;
-    int32_t v[4];
+    int32_t v[4];    /* vertices, ascending */
+    int32_t block;
+    int colour;
 } bad;
+
+typedef struct repair {
+    dl_engine *e;
+    worker *w;
+    int nw;
+    double cand[DL_NCAND][3];
+    int32_t round;
+    grid g;
+    double shift;    /* this round's grid shift, in blocks */
+    double thr;
+    int effort;
+    bad *b;          /* this round's bad tets, by colour, block, quality */
+    int32_t nbad;
+    int32_t *runs;   /* a colour's blocks: runs[k]..runs[k+1] in b */
+    int32_t nruns;
+    atomic_int next; /* next run to take */
+} repair;
+
+/* ---------- blocks and zones ---------- */
+
+static int32_t axis_blocks(const repair *r, int a)
+{
+    return r->g.nb[a] + (!r->g.periodic && r->shift > 0);
+}
+
+static int32_t axis_block(const repair *r, int a, double c)
+{
+    const grid *g = &r->g;
+    double f = floor((c - g->lo[a]) / g->w[a] + r->shift);
+    int32_t n = axis_blocks(r, a);
+    if (g->periodic) {
+        f = fmod(f, (double)n);
+        return (int32_t)(f < 0 ? f + n : f) % n;
+    }
+    return f < 0 ? 0 : f >= n ? n - 1 : (int32_t)f;
+}
+
+/* Does the ball of radius rad around c stay, along axis a, inside the zone
+ * of block k? With a slack of 1e-9 of a block, so that rounding in the
+ * circumball cannot decide. */
+static int axis_ball_in_zone(const repair *r, int a, int32_t k, double c,
+                             double rad)
+{
+    const grid *g = &r->g;
+    double w = g->w[a], slack = 1e-9 * w;
+    if (g->periodic) {
+        if (g->nb[a] <= 2)
+            return 1; /* the zone is the whole circle */
+        double d = c - (g->lo[a] + (k - r->shift + 0.5) * w);
+        d -= g->len[a] * floor(d / g->len[a] + 0.5);
+        return d - rad >= -w + slack && d + rad < w - slack;
+    }
+    if (k > 0 && c - rad < g->lo[a] + (k - r->shift - 0.5) * w + slack)
+        return 0;
+    return k == axis_blocks(r, a) - 1 ||
+           c + rad < g->lo[a] + (k - r->shift + 1.5) * w - slack;
+}
+
+static void block_coords(const repair *r, int32_t block, int32_t k[3])
+{
+    int32_t ny = axis_blocks(r, 1), nz = axis_blocks(r, 2);
+    k[2] = block % nz;
+    k[1] = block / nz % ny;
+    k[0] = block / nz / ny;
+}
+
+/* The zone of the sequential sweep at the end of each round. */
+static const int32_t EVERYWHERE[3] = {-1, -1, -1};
+
+/* Is the circumball of tet v inside zone k? Tets that are not kept (the
+ * hull's, and the outer copies' of a periodic set) do not count: no score
+ * reads them, and the kept tets alone are the same in every copy. */
+static int ball_in_zone(const repair *r, const dl_space *s,
+                        const int32_t k[3], const int32_t *v)
+{
+    if (k[0] < 0)
+        return 1;
+    int orig = !s->periodic;
+    for (int m = 0; m < 4; m++) {
+        if (v[m] < 0)
+            return 1;
+        orig |= v[m] < s->n;
+    }
+    double c[3], r2;
+    if (!orig)
+        return 1;
+    if (!dl_space_circumball(s, v, c, &r2))
+        return 0;
+    double rad = sqrt(r2);
+    return axis_ball_in_zone(r, 0, k[0], c[0], rad) &&
+           axis_ball_in_zone(r, 1, k[1], c[1], rad) &&
+           axis_ball_in_zone(r, 2, k[2], c[2], rad);
+}
+
+/* Does the open transaction stay inside zone k: the circumballs of the
+ * pre-existing tets it killed since the from-th kill, and of the tets it
+ * created and kept alive? A change confined so cannot meet the changes of
+ * another zone of the colour: one of their tets would have to lie in both
+ * zones. */
+static int tx_in_zone(const repair *r, const worker *w, const int32_t k[3],
+                      int32_t from, int created)
+{
+    const dl_tri *t = w->sp.tri;
+    if (k[0] < 0)
+        return 1;
+    for (int32_t j = from; j < dl_tri_nkilled(t); j++) {
+        const int32_t *v = dl_tri_killed_tet(t, j);
+        if (v != NULL && !ball_in_zone(r, &w->sp, k, v))
+            return 0;
+    }
+    const int32_t *c = dl_tri_created(t), *tv = dl_tri_tets(t);
+    for (int32_t j = 0; created && j < dl_tri_ncreated(t); j++)
+        if (tv[4 * (size_t)c[j]] != DL_DEAD &&
+            !ball_in_zone(r, &w->sp, k, tv + 4 * (size_t)c[j]))
+            return 0;
+    return 1;
+}
+
+static void grid_init(repair *r)
+{
+    const dl_engine *e = r->e;
+    grid *g = &r->g;
+    g->periodic = e->sp.periodic;
+    double vol = 1;
+    for (int a = 0; a < 3; a++) {
+        if (g->periodic) {
+            g->lo[a] = 0;
+            g->len[a] = e->sp.box[a];
+        } else {
+            double lo = e->cur[a], hi = e->cur[a];
+            for (int32_t i = 1; i < e->n; i++) {
+                double c = e->cur[3 * (size_t)i + a];
+                lo = c < lo ? c : lo;
+                hi = c > hi ? c : hi;
+            }
+            g->lo[a] = lo;
+            g->len[a] = hi > lo ? hi - lo : 1;
+        }
+        vol *= g->len[a];
+    }
+    double width = REPAIR_BLOCK * cbrt(vol / (e->n > 0 ? e->n : 1));
+    for (int a = 0; a < 3; a++) {
+        double f = floor(g->len[a] / width);
+        int32_t nb = f < 1 ? 1 : f > 1024 ? 1024 : (int32_t)f;
+        if (g->periodic && nb > 1)
+            nb &= ~1;
+        g->nb[a] = nb;
+        g->w[a] = g->len[a] / nb;
+    }
+}
+
+/* ---------- the skin of bounded sets ---------- */
 
 /* Bounded sets have a skin: between the convex hull and the outer layer of
  * points lie flat tets whose vertices are nearly coplanar points of that
@@ -44,9 +234,9 @@ typedef struct bad {
 
 /* Has tet t a hull face that can grow skin? On a box face whose points
  * are pinned to it (e->fix) no skin grows: those tets are the repair's. */
-static int hull_face(const dl_engine *e, int32_t t)
+static int hull_face(const dl_engine *e, const dl_space *s, int32_t t)
 {
-    const int32_t *tv = dl_tri_tets(e->sp.tri), *nb = dl_tri_nbrs(e->sp.tri);
+    const int32_t *tv = dl_tri_tets(s->tri), *nb = dl_tri_nbrs(s->tri);
     for (int i = 0; i < 4; i++) {
         const int32_t *m = tv + (nb[4 * (size_t)t + i] & ~3);
         if (m[0] != DL_VINF && m[1] != DL_VINF && m[2] != DL_VINF &&
@@ -61,35 +251,32 @@ static int hull_face(const dl_engine *e, int32_t t)
     return 0;
 }
 
-static int in_skin(const repair *r, int32_t t)
+static int in_skin(const dl_engine *e, const dl_space *s, int32_t t)
 {
-    const dl_tri *tri = r->e->sp.tri;
-    if (hull_face(r->e, t))
+    if (hull_face(e, s, t))
         return 1;
-    const int32_t *v = dl_tri_tets(tri) + 4 * (size_t)t;
-    return r->e->skin[v[0]] && r->e->skin[v[1]] && r->e->skin[v[2]] &&
-           r->e->skin[v[3]];
+    const int32_t *v = dl_tri_tets(s->tri) + 4 * (size_t)t;
+    return e->skin[v[0]] && e->skin[v[1]] && e->skin[v[2]] && e->skin[v[3]];
 }
 
-
-static double slot_quality(const repair *r, int32_t t)
+static double slot_quality(const dl_engine *e, const dl_space *s, int32_t t)
 {
-    const dl_space *s = &r->e->sp;
-    if (!dl_space_kept(s, t) || (r->e->skin != NULL && in_skin(r, t)))
+    if (!dl_space_kept(s, t) || (e->skin != NULL && in_skin(e, s, t)))
         return 90.0;
     return dl_space_min_dihedral(s, t);
 }
 
-static int mark_skin(repair *r, double thr)
+static int mark_skin(dl_engine *e, double thr)
 {
-    const dl_tri *t = r->e->sp.tri;
-    if (r->e->sp.periodic)
+    const dl_space *sp = &e->sp;
+    const dl_tri *t = sp->tri;
+    if (sp->periodic)
         return DL_OK;
     int32_t ns = dl_tri_nslots(t);
-    r->e->skin = calloc((size_t)dl_tri_npoints(t) + 1, 1);
+    e->skin = calloc((size_t)dl_tri_npoints(t) + 1, 1);
     uint8_t *seen = calloc((size_t)ns + 1, 1);
     int32_t *stack = malloc(((size_t)ns + 1) * sizeof *stack);
-    if (r->e->skin == NULL || seen == NULL || stack == NULL) {
+    if (e->skin == NULL || seen == NULL || stack == NULL) {
         free(seen);
         free(stack);
         return DL_ENOMEM;
@@ -97,19 +284,18 @@ static int mark_skin(repair *r, double thr)
     const int32_t *tv = dl_tri_tets(t), *nb = dl_tri_nbrs(t);
     int32_t top = 0;
     for (int32_t s = 0; s < ns; s++)
-        if (dl_space_kept(&r->e->sp, s) && hull_face(r->e, s)) {
+        if (dl_space_kept(sp, s) && hull_face(e, sp, s)) {
             seen[s] = 1;
             stack[top++] = s;
         }
     while (top > 0) {
         int32_t s = stack[--top];
-        if (!hull_face(r->e, s) &&
-            dl_space_min_dihedral(&r->e->sp, s) >= thr)
+        if (!hull_face(e, sp, s) && dl_space_min_dihedral(sp, s) >= thr)
             continue;
         for (int i = 0; i < 4; i++) {
             int32_t v = tv[4 * (size_t)s + i], m = nb[4 * (size_t)s + i] >> 2;
-            r->e->skin[v] = 1;
-            if (!seen[m] && dl_space_kept(&r->e->sp, m)) {
+            e->skin[v] = 1;
+            if (!seen[m] && dl_space_kept(sp, m)) {
                 seen[m] = 1;
                 stack[top++] = m;
             }
@@ -120,17 +306,19 @@ static int mark_skin(repair *r, double thr)
     return DL_OK;
 }
 
-static int grow_cache(repair *r)
+/* ---------- scoring and moving one point ---------- */
+
+static int grow_cache(worker *w)
 {
-    int32_t ns = dl_tri_nslots(r->e->sp.tri);
-    if (ns <= r->qcap)
+    int32_t ns = dl_tri_nslots(w->sp.tri);
+    if (ns <= w->qcap)
         return DL_OK;
     int32_t cap = ns + ns / 2 + 16;
-    double *q = realloc(r->q, (size_t)cap * sizeof *q);
+    double *q = realloc(w->q, (size_t)cap * sizeof *q);
     if (q == NULL)
         return DL_ENOMEM;
-    r->q = q;
-    r->qcap = cap;
+    w->q = q;
+    w->qcap = cap;
     return DL_OK;
 }
 
@@ -139,16 +327,15 @@ static int grow_cache(repair *r)
  * created and kept alive. The second stops at the first created tet no
  * better than bar or than the first (the candidate has lost by then), so
  * most losing candidates cost a few quality evaluations, not all. */
-static void tx_score(const repair *r, double bar, double *old_min,
-                     double *new_min)
+static void tx_score(const repair *r, const worker *w, double bar,
+                     double *old_min, double *new_min)
 {
-    const dl_space *s = &r->e->sp;
-    const dl_tri *t = s->tri;
+    const dl_tri *t = w->sp.tri;
     const int32_t *tv = dl_tri_tets(t);
     double lo = 90, hi = 90;
     for (int32_t k = 0; k < dl_tri_nkilled(t); k++)
         if (dl_tri_killed_tet(t, k) != NULL) {
-            double q = r->q[dl_tri_killed_slot(t, k)];
+            double q = w->q[dl_tri_killed_slot(t, k)];
             if (q < lo)
                 lo = q;
         }
@@ -156,7 +343,7 @@ static void tx_score(const repair *r, double bar, double *old_min,
     const int32_t *c = dl_tri_created(t);
     for (int32_t k = 0; k < dl_tri_ncreated(t) && hi > bar; k++)
         if (tv[4 * (size_t)c[k]] != DL_DEAD) {
-            double q = slot_quality(r, c[k]);
+            double q = slot_quality(r->e, &w->sp, c[k]);
             if (q < hi)
                 hi = q;
         }
@@ -164,77 +351,108 @@ static void tx_score(const repair *r, double bar, double *old_min,
     *new_min = hi;
 }
 
-static void commit(repair *r, int32_t i, const double x[3])
+/* Caches the quality of the tets the open transaction created, and
+ * commits it. */
+static void commit_tx(const dl_engine *e, worker *w)
 {
-    dl_tri *t = r->e->sp.tri;
+    dl_tri *t = w->sp.tri;
     const int32_t *c = dl_tri_created(t), *tv = dl_tri_tets(t);
     for (int32_t k = 0; k < dl_tri_ncreated(t); k++)
         if (tv[4 * (size_t)c[k]] != DL_DEAD)
-            r->q[c[k]] = slot_quality(r, c[k]);
+            w->q[c[k]] = slot_quality(e, &w->sp, c[k]);
     dl_tri_commit(t);
-    memcpy(r->e->cur + 3 * (size_t)i, x, 3 * sizeof *x);
-    r->e->repair_moves++;
+}
+
+static int log_move(worker *w, int32_t i, const double x[3])
+{
+    if (w->nlog == w->caplog) {
+        int32_t cap = w->caplog ? 2 * w->caplog : 256;
+        move *m = realloc(w->log, (size_t)cap * sizeof *m);
+        if (m == NULL)
+            return DL_ENOMEM;
+        w->log = m;
+        w->caplog = cap;
+    }
+    w->log[w->nlog].i = i;
+    memcpy(w->log[w->nlog].x, x, sizeof w->log[w->nlog].x);
+    w->nlog++;
+    return DL_OK;
 }
 
 /* Scores candidate x for point i from the savepoint after its removal;
  * keeps it in *best/bx when it improves on what it destroys and on the best
- * so far. Returns an error code (DL_EGEOM for a refused position). */
-static int try_candidate(repair *r, int32_t i, const double x[3],
+ * so far, and when what it changes lies in zone k (kills from the from-th
+ * on are the candidate's). Returns an error code (DL_EGEOM for a
+ * refused position). */
+static int try_candidate(const repair *r, worker *w, const int32_t k[3],
+                         int32_t from, int32_t i, const double x[3],
                          int32_t *hints, double *best, double bx[3])
 {
-    dl_space *s = &r->e->sp;
+    dl_space *s = &w->sp;
     double lo, hi;
     int rc = dl_space_insert(s, i, x, hints, NULL);
-    if (rc == DL_OK && (rc = grow_cache(r)) == DL_OK) {
-        tx_score(r, *best, &lo, &hi);
+    if (rc == DL_OK && (rc = grow_cache(w)) == DL_OK) {
+        tx_score(r, w, *best, &lo, &hi);
+        /* the zone is checked for winners only: a loser changes nothing,
+         * and one that loses in one copy loses in all, or leaves its zone */
         if (hi > lo + 1e-9 && hi > *best) {
-            *best = hi;
-            memcpy(bx, x, 3 * sizeof *x);
+            if (tx_in_zone(r, w, k, from, 1)) {
+                *best = hi;
+                memcpy(bx, x, 3 * sizeof *x);
+            } else {
+                w->zone_hit = 1;
+            }
         }
     }
     dl_tri_rollback_to_mark(s->tri);
     return rc;
 }
 
-/* Tries the candidates of point i: removes it (and its copies) once, then
- * inserts it at each candidate from that savepoint. Keeps the best if it
- * improves on what it destroys, stopping early at one that reaches thr.
- * effort 0 tries every other candidate under one rotation; effort k > 0
- * all of them under k rotations, for the tets that resisted.
- * Returns 1 when a move was made. */
-static int improve_point(repair *r, int32_t i, double thr, int effort,
-                         int *err)
+/* Tries the candidates of point i within zone k: removes it (and its
+ * copies) once, then inserts it at each candidate from that savepoint.
+ * Keeps the best if it improves on what it destroys, stopping early at one
+ * that reaches thr. effort 0 tries every other candidate under one
+ * rotation; effort k > 0 all of them under k rotations, for the tets that
+ * resisted. Returns 1 when a move was made. */
+static int improve_point(const repair *r, worker *w, const int32_t k[3],
+                         int32_t i, double thr, int effort)
 {
-    dl_space *s = &r->e->sp;
+    dl_space *s = &w->sp;
+    const dl_engine *e = r->e;
     int32_t hints[DL_MAX_COPIES];
     double best = -1, bx[3] = {0, 0, 0};
-    if (r->e->fix != NULL && r->e->fix[i] == 7)
+    if (e->fix != NULL && e->fix[i] == 7)
         return 0; /* a corner of a box: every candidate is the point */
     dl_tri_begin(s->tri);
     int rc = dl_space_remove(s, i, hints, NULL);
+    if (rc == DL_OK && !tx_in_zone(r, w, k, 0, 0)) {
+        w->zone_hit = 1;
+        rc = DL_EGEOM;
+    }
     if (rc != DL_OK) {
         dl_tri_rollback(s->tri);
         if (rc == DL_ENOMEM || rc == DL_EINTERNAL)
-            *err = rc;
+            w->err = rc;
         return 0;
     }
     dl_tri_mark(s->tri);
+    int32_t from = dl_tri_nkilled(s->tri);
     int nrot = effort > 0 ? effort : 1;
     int step = effort > 0 ? 1 : DL_NCAND / REPAIR_CAND;
-    for (int k = 0; k < nrot && best < thr; k++) {
+    for (int rot_k = 0; rot_k < nrot && best < thr; rot_k++) {
         double rot[9];
-        dl_candidate_rotation(r->e->opt->seed + 7919u * (uint64_t)r->round +
-                                  104729u * (uint64_t)k,
+        dl_candidate_rotation(e->opt->seed + 7919u * (uint64_t)r->round +
+                                  104729u * (uint64_t)rot_k,
                               i, rot);
         for (int j = 1; j < DL_NCAND && best < thr; j += step) {
             double x[3];
-            dl_engine_candidate(r->e, i, rot, r->cand[j], x);
-            if (!dl_engine_admissible(r->e, x))
+            dl_engine_candidate(e, i, rot, r->cand[j], x);
+            if (!dl_engine_admissible(e, x))
                 continue;
-            rc = try_candidate(r, i, x, hints, &best, bx);
+            rc = try_candidate(r, w, k, from, i, x, hints, &best, bx);
             if (rc == DL_ENOMEM || rc == DL_EINTERNAL) {
                 dl_tri_rollback(s->tri);
-                *err = rc;
+                w->err = rc;
                 return 0;
             }
         }
@@ -245,28 +463,69 @@ static int improve_point(repair *r, int32_t i, double thr, int effort,
     }
     rc = dl_space_insert(s, i, bx, hints, NULL);
     if (rc == DL_OK)
-        rc = grow_cache(r);
+        rc = grow_cache(w);
+    if (rc == DL_OK)
+        rc = log_move(w, i, bx);
     if (rc != DL_OK) {
         dl_tri_rollback(s->tri);
-        *err = rc == DL_EGEOM ? DL_EINTERNAL : rc;
+        w->err = rc == DL_EGEOM ? DL_EINTERNAL : rc;
         return 0;
     }
-    commit(r, i, bx);
+    commit_tx(e, w);
+    memcpy(e->cur + 3 * (size_t)i, bx, 3 * sizeof *bx); /* i is this block's */
+    w->moves++;
     return 1;
 }
+
+/* ---------- one round ---------- */
 
 static int cmp_bad(const void *a, const void *b)
 {
     const bad *x = a, *y = b;
+    if (x->colour != y->colour)
+        return x->colour - y->colour;
+    if (x->block != y->block)
+        return (x->block > y->block) - (x->block < y->block);
     if (x->q != y->q)
         return x->q < y->q ? -1 : 1;
-    return (x->slot > y->slot) - (x->slot < y->slot);
+    return memcmp(x->v, y->v, sizeof x->v) < 0 ? -1 : 1;
 }
 
-/* Kept tets below the threshold, worst first. */
-static int collect_bad(const repair *r, double thr, bad **out, int32_t *nb)
+static void sort4(int32_t v[4])
 {
-    const dl_tri *t = r->e->sp.tri;
+    for (int i = 1; i < 4; i++)
+        for (int j = i; j > 0 && v[j - 1] > v[j]; j--) {
+            int32_t t = v[j];
+            v[j] = v[j - 1];
+            v[j - 1] = t;
+        }
+}
+
+/* The block of a tet: the one holding its centroid (wrapped into the
+ * periodic cell). */
+static void place_bad(const repair *r, const dl_space *s, bad *b)
+{
+    const double *xyz = dl_tri_xyz(s->tri);
+    int32_t k[3];
+    for (int a = 0; a < 3; a++) {
+        double c = 0;
+        for (int m = 0; m < 4; m++)
+            c += xyz[3 * (size_t)b->v[m] + a];
+        c *= 0.25;
+        if (r->g.periodic)
+            c -= r->g.len[a] * floor(c / r->g.len[a]);
+        k[a] = axis_block(r, a, c);
+    }
+    b->block = (k[0] * axis_blocks(r, 1) + k[1]) * axis_blocks(r, 2) + k[2];
+    b->colour = (k[0] & 1) | (k[1] & 1) << 1 | (k[2] & 1) << 2;
+}
+
+/* Kept tets below the threshold (from worker 0, in step with the others),
+ * by colour and block, worst first; tets named by sorted vertices. */
+static int collect_bad(repair *r, double thr)
+{
+    const worker *w = &r->w[0];
+    const dl_tri *t = w->sp.tri;
     int32_t ns = dl_tri_nslots(t), n = 0, cap = 1024;
     bad *b = malloc((size_t)cap * sizeof *b);
     if (b == NULL)
@@ -275,8 +534,7 @@ static int collect_bad(const repair *r, double thr, bad **out, int32_t *nb)
     for (int32_t s = 0; s < ns; s++) {
         /* 90 marks a tet the repair does not care about (infinite, outside
          * the periodic cell, or in a bounded set's skin) */
-        if (tv[4 * (size_t)s] == DL_DEAD || r->q[s] >= thr ||
-            r->q[s] >= 90.0)
+        if (tv[4 * (size_t)s] == DL_DEAD || w->q[s] >= thr || w->q[s] >= 90.0)
             continue;
         if (n == cap) {
             cap *= 2;
@@ -287,21 +545,35 @@ static int collect_bad(const repair *r, double thr, bad **out, int32_t *nb)
             }
             b = nb2;
         }
-        b[n].q = r->q[s];
-        b[n].slot = s;
+        b[n].q = w->q[s];
         memcpy(b[n].v, tv + 4 * (size_t)s, sizeof b[n].v);
+        sort4(b[n].v);
+        place_bad(r, &w->sp, &b[n]);
         n++;
     }
     qsort(b, (size_t)n, sizeof *b, cmp_bad);
-    *out = b;
-    *nb = n;
+    free(r->b);
+    r->b = b;
+    r->nbad = n;
     return DL_OK;
 }
 
-static int still_there(const repair *r, const bad *b)
+/* The slot of the tet with vertices v (ascending) in w's copy, or -1. */
+static int32_t find_tet(const worker *w, const int32_t v[4])
 {
-    const int32_t *v = dl_tri_tets(r->e->sp.tri) + 4 * (size_t)b->slot;
-    return memcmp(v, b->v, sizeof b->v) == 0;
+    int32_t star[512];
+    int n = dl_tri_star(w->sp.tri, v[0], star, 512);
+    if (n < 0)
+        n = n == -(1 << 30) ? 0 : 512;
+    const int32_t *tv = dl_tri_tets(w->sp.tri);
+    for (int k = 0; k < n; k++) {
+        int32_t u[4];
+        memcpy(u, tv + 4 * (size_t)star[k], sizeof u);
+        sort4(u);
+        if (memcmp(u, v, sizeof u) == 0)
+            return star[k];
+    }
+    return -1;
 }
 
 static int time_is_up(const dl_engine *e)
@@ -310,58 +582,246 @@ static int time_is_up(const dl_engine *e)
            dl_engine_now() - e->t_start > e->opt->time_limit;
 }
 
-/* One round over the bad tets; returns the number of moves made. */
+static void sync_task(void *arg, int32_t kw);
+static int workers_err(const repair *r);
+
+static int defer(worker *w, int32_t j)
+{
+    if (w->nlate == w->caplate) {
+        int32_t cap = w->caplate ? 2 * w->caplate : 64;
+        int32_t *a = realloc(w->late, (size_t)cap * sizeof *a);
+        if (a == NULL)
+            return DL_ENOMEM;
+        w->late = a;
+        w->caplate = cap;
+    }
+    w->late[w->nlate++] = j;
+    return DL_OK;
+}
+
+/* Bad tet b[j] on w's copy, moving points within zone k. A tet that
+ * survives after its zone held a move back is deferred to the round's
+ * sweep. */
+static void repair_tet(repair *r, worker *w, const int32_t k[3], int32_t j)
+{
+    int32_t s = find_tet(w, r->b[j].v);
+    if (s < 0 || w->q[s] >= r->thr)
+        return;
+    /* its own vertices first, then the apexes of its neighbours (the
+     * vertex across the face opposite each of them: entry nbr[f] of the
+     * tet array, as nbr holds 4 * slot + face): a tet that none of its
+     * vertices can fix may go once the points around it have moved.
+     * Vertex order, not slot order, so that every copy agrees. */
+    const int32_t *tets = dl_tri_tets(w->sp.tri), *tv = tets + 4 * (size_t)s;
+    const int32_t *nbr = dl_tri_nbrs(w->sp.tri) + 4 * (size_t)s;
+    int32_t movers[8];
+    for (int m = 0; m < 4; m++) {
+        movers[m] = r->b[j].v[m];
+        for (int f = 0; f < 4; f++)
+            if (tv[f] == movers[m])
+                movers[4 + m] = tets[nbr[f]];
+    }
+    int moved = 0;
+    w->zone_hit = 0;
+    for (int m = 0; m < 8 && !moved && w->err == DL_OK; m++)
+        if (movers[m] >= 0) /* not the infinite vertex */
+            moved = improve_point(r, w, k, w->sp.orig[movers[m]], r->thr,
+                                  r->effort);
+    if (w->zone_hit && w->err == DL_OK && find_tet(w, r->b[j].v) >= 0)
+        w->err = defer(w, j);
+}
+
+/* The bad tets b[lo..hi) of one block, on w's copy. */
+static void repair_block(repair *r, worker *w, int32_t lo, int32_t hi)
+{
+    int32_t k[3];
+    block_coords(r, r->b[lo].block, k);
+    for (int32_t j = lo; j < hi && w->err == DL_OK && !time_is_up(r->e); j++)
+        repair_tet(r, w, k, j);
+}
+
+static int cmp_i32(const void *a, const void *b)
+{
+    int32_t x = *(const int32_t *)a, y = *(const int32_t *)b;
+    return (x > y) - (x < y);
+}
+
+/* The tets that their zones held back, on worker 0 without zones, in the
+ * order of the round; then the other copies catch up. */
+static int sweep(repair *r)
+{
+    worker *w0 = &r->w[0];
+    for (int k = 1; k < r->nw; k++)
+        for (int32_t j = 0; j < r->w[k].nlate; j++)
+            if (defer(w0, r->w[k].late[j]) != DL_OK)
+                return DL_ENOMEM;
+    int32_t n = w0->nlate;
+    qsort(w0->late, (size_t)n, sizeof *w0->late, cmp_i32);
+    for (int k = 0; k < r->nw; k++)
+        r->w[k].nlate = 0;
+    for (int32_t j = 0; j < n && w0->err == DL_OK && !time_is_up(r->e); j++)
+        repair_tet(r, w0, EVERYWHERE, w0->late[j]);
+    w0->nlate = 0; /* what the sweep deferred again stays as it is */
+    int rc = workers_err(r);
+    if (rc == DL_OK && r->nw > 1 && w0->nlog > 0)
+        rc = dl_parallel_each(r->nw, sync_task, r);
+    if (rc == DL_OK)
+        rc = workers_err(r);
+    w0->nlog = 0;
+    return rc;
+}
+
+static void colour_task(void *arg, int32_t kw)
+{
+    repair *r = arg;
+    worker *w = &r->w[kw];
+    for (;;) {
+        int run = atomic_fetch_add(&r->next, 1);
+        if (run >= r->nruns)
+            return;
+        repair_block(r, w, r->runs[run], r->runs[run + 1]);
+    }
+}
+
+/* Replays on worker kw's copy the moves the other workers made. */
+static void sync_task(void *arg, int32_t kw)
+{
+    repair *r = arg;
+    worker *w = &r->w[kw];
+    for (int o = 0; o < r->nw && w->err == DL_OK; o++)
+        for (int32_t j = 0; o != kw && j < r->w[o].nlog; j++) {
+            const move *m = &r->w[o].log[j];
+            dl_tri_begin(w->sp.tri);
+            int rc = dl_space_move(&w->sp, m->i, m->x, NULL);
+            if (rc == DL_OK)
+                rc = grow_cache(w);
+            if (rc != DL_OK) {
+                dl_tri_rollback(w->sp.tri);
+                w->err = rc == DL_EGEOM ? DL_EINTERNAL : rc;
+                return;
+            }
+            commit_tx(r->e, w);
+        }
+}
+
+static int workers_err(const repair *r)
+{
+    for (int k = 0; k < r->nw; k++)
+        if (r->w[k].err != DL_OK)
+            return r->w[k].err;
+    return DL_OK;
+}
+
+/* One round over the bad tets, colour by colour; *moves receives the
+ * number of moves made. */
 static int run_round(repair *r, double thr, int effort, int32_t *moves)
 {
-    bad *b;
-    int32_t nb;
-    int rc = collect_bad(r, thr, &b, &nb), err = DL_OK;
-    if (rc != DL_OK)
-        return rc;
-    *moves = 0;
-    const dl_engine *e = r->e;
-    for (int32_t k = 0; k < nb && err == DL_OK; k++) {
-        if (!still_there(r, &b[k]) || r->q[b[k].slot] >= thr)
+    r->thr = thr;
+    r->effort = effort;
+    r->shift = (r->round & 1) ? 0.5 : 0.0;
+    int rc = collect_bad(r, thr);
+    free(r->runs);
+    r->runs = malloc(((size_t)r->nbad + 1) * sizeof *r->runs);
+    if (rc != DL_OK || r->runs == NULL)
+        return DL_ENOMEM;
+    for (int k = 0; k < r->nw; k++)
+        r->w[k].moves = 0;
+    int32_t first = 0;
+    for (int c = 0; c < 8 && rc == DL_OK && !time_is_up(r->e); c++) {
+        r->nruns = 0;
+        int32_t j = first;
+        for (; j < r->nbad && r->b[j].colour == c; j++)
+            if (j == first || r->b[j].block != r->b[j - 1].block)
+                r->runs[r->nruns++] = j;
+        r->runs[r->nruns] = j;
+        first = j;
+        if (r->nruns == 0)
             continue;
-        /* its own vertices first, then the apexes of its neighbours (the
-         * vertex across face j: entry nbr[j] of the tet array, as nbr
-         * holds 4 * slot + face): a tet that none of its vertices can fix
-         * may go once the points around it have moved */
-        int32_t movers[8];
-        const int32_t *nbr = dl_tri_nbrs(e->sp.tri) + 4 * (size_t)b[k].slot;
-        for (int j = 0; j < 4; j++) {
-            movers[j] = b[k].v[j];
-            movers[4 + j] = dl_tri_tets(e->sp.tri)[nbr[j]];
-        }
-        int moved = 0;
-        for (int j = 0; j < 8 && !moved && err == DL_OK; j++)
-            if (movers[j] >= 0) /* not the infinite vertex */
-                moved = improve_point(r, e->sp.orig[movers[j]], thr, effort,
-                                      &err);
-        *moves += moved;
-        if (time_is_up(e))
-            break;
+        atomic_store(&r->next, 0);
+        rc = dl_parallel_each(r->nw, colour_task, r);
+        if (rc == DL_OK && (rc = workers_err(r)) == DL_OK && r->nw > 1)
+            rc = dl_parallel_each(r->nw, sync_task, r);
+        if (rc == DL_OK)
+            rc = workers_err(r);
+        for (int k = 0; k < r->nw; k++)
+            r->w[k].nlog = 0;
     }
-    free(b);
-    return err;
+    if (rc == DL_OK)
+        rc = sweep(r);
+    *moves = 0;
+    for (int k = 0; k < r->nw; k++)
+        *moves += r->w[k].moves;
+    r->e->repair_moves += *moves;
+    return rc;
 }
 
 /* How far the tets below thr fall short of it, in all; with worst != NULL
- * also the worst tet (one pass over the slots for both). */
+ * also the worst tet (one pass over the slots for both). The sum is taken
+ * in fixed point (2^-24 degree), so that it does not depend on the order
+ * of the slots, which differs with the thread count. */
 static double shortfall(const repair *r, double thr, double *worst)
 {
-    const dl_tri *t = r->e->sp.tri;
+    const worker *w = &r->w[0];
+    const dl_tri *t = w->sp.tri;
     const int32_t *tv = dl_tri_tets(t);
-    double d = 0, m = 90;
+    int64_t d = 0;
+    double m = 90;
     for (int32_t s = 0; s < dl_tri_nslots(t); s++)
         if (tv[4 * (size_t)s] != DL_DEAD) {
-            double q = r->q[s];
+            double q = w->q[s];
             m = q < m ? q : m;
-            d += q < thr ? thr - q : 0;
+            d += q < thr ? (int64_t)((thr - q) * 0x1p24) : 0;
         }
     if (worst != NULL)
         *worst = m;
-    return d;
+    return (double)d * 0x1p-24;
+}
+
+/* ---------- the driver ---------- */
+
+/* Worker 0 works on the engine's space, the others on copies of it. */
+static int workers_init(repair *r)
+{
+    dl_engine *e = r->e;
+    int nw = e->threads < REPAIR_COPIES ? e->threads : REPAIR_COPIES;
+    r->w = calloc((size_t)(nw > 0 ? nw : 1), sizeof *r->w);
+    if (r->w == NULL)
+        return DL_ENOMEM;
+    r->nw = 1;
+    r->w[0].sp = e->sp;
+    int rc = grow_cache(&r->w[0]);
+    if (rc == DL_OK)
+        rc = mark_skin(e, e->opt->target_dihedral > 0
+                              ? e->opt->target_dihedral
+                              : DL_SKIN_DIHEDRAL);
+    for (int32_t s = 0; rc == DL_OK && s < dl_tri_nslots(e->sp.tri); s++)
+        r->w[0].q[s] = slot_quality(e, &e->sp, s);
+    for (; rc == DL_OK && r->nw < nw; r->nw++) {
+        worker *w = &r->w[r->nw];
+        if (dl_space_copy(&e->sp, &w->sp, NULL) != DL_OK ||
+            (w->q = malloc((size_t)r->w[0].qcap * sizeof *w->q)) == NULL) {
+            dl_space_free_copy(&w->sp);
+            rc = DL_ENOMEM;
+            break;
+        }
+        w->qcap = r->w[0].qcap;
+        memcpy(w->q, r->w[0].q, (size_t)w->qcap * sizeof *w->q);
+    }
+    return rc;
+}
+
+static void workers_free(repair *r)
+{
+    for (int k = 0; r->w != NULL && k < r->nw; k++) {
+        if (k > 0)
+            dl_space_free_copy(&r->w[k].sp);
+        free(r->w[k].q);
+        free(r->w[k].log);
+        free(r->w[k].late);
+    }
+    free(r->w);
+    free(r->b);
+    free(r->runs);
 }
 
 /* Rounds over the tets below a threshold: the target, or without one a
@@ -372,15 +832,13 @@ static double shortfall(const repair *r, double thr, double *worst)
  * progress tries more candidates per point (effort). */
 int dl_repair_run(dl_engine *e)
 {
-    repair r = {e, NULL, 0, {{0}}, 0};
+    repair r;
+    memset(&r, 0, sizeof r);
+    r.e = e;
+    atomic_init(&r.next, 0);
     dl_candidates(r.cand);
-    int rc = grow_cache(&r);
-    if (rc == DL_OK)
-        rc = mark_skin(&r, e->opt->target_dihedral > 0
-                                   ? e->opt->target_dihedral
-                                   : DL_SKIN_DIHEDRAL);
-    for (int32_t s = 0; rc == DL_OK && s < dl_tri_nslots(e->sp.tri); s++)
-        r.q[s] = slot_quality(&r, s);
+    grid_init(&r);
+    int rc = workers_init(&r);
     double target = e->opt->target_dihedral, thr = target;
     double stop_at = target > 0 ? target : DL_REPAIR_CEILING;
     const char *reached = target > 0 ? "target" : "ceiling";
@@ -424,6 +882,6 @@ int dl_repair_run(dl_engine *e)
     }
     if (r.round == REPAIR_ROUNDS)
         e->repair_stop = "round_limit";
-    free(r.q);
+    workers_free(&r);
     return rc;
 }

@@ -141,7 +141,17 @@ int dl_space_canonical(const dl_space *s, int32_t t)
 
 double dl_space_min_dihedral(const dl_space *s, int32_t t)
 {
-    const int32_t *v = dl_tri_tets(s->tri) + 4 * (size_t)t;
+    /* in ascending vertex order: the rounding then depends on the tet, not
+     * on which of its rotations its slot holds (copies of the
+     * triangulation made by different moves hold different ones) */
+    int32_t v[4];
+    memcpy(v, dl_tri_tets(s->tri) + 4 * (size_t)t, sizeof v);
+    for (int i = 1; i < 4; i++)
+        for (int j = i; j > 0 && v[j - 1] > v[j]; j--) {
+            int32_t tmp = v[j];
+            v[j] = v[j - 1];
+            v[j - 1] = tmp;
+        }
     const double *x = dl_tri_xyz(s->tri);
     return dl_tet_min_dihedral(x + 3 * (size_t)v[0], x + 3 * (size_t)v[1],
                                x + 3 * (size_t)v[2], x + 3 * (size_t)v[3]);
@@ -177,6 +187,22 @@ static int circumball(const double *a, const double *b, const double *c,
         ctr[j] = a[j] + x[j];
     *r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
     return 1;
+}
+
+int dl_space_circumball(const dl_space *s, const int32_t v[4], double ctr[3],
+                        double *r2)
+{
+    int32_t u[4];
+    memcpy(u, v, sizeof u);
+    for (int i = 1; i < 4; i++)
+        for (int j = i; j > 0 && u[j - 1] > u[j]; j--) {
+            int32_t tmp = u[j];
+            u[j] = u[j - 1];
+            u[j - 1] = tmp;
+        }
+    const double *x = dl_tri_xyz(s->tri);
+    return circumball(x + 3 * (size_t)u[0], x + 3 * (size_t)u[1],
+                      x + 3 * (size_t)u[2], x + 3 * (size_t)u[3], ctr, r2);
 }
 
 /* 0: trusted; 1: margin too small (grow it); DL_EGEOM: too sparse. */
@@ -318,6 +344,19 @@ int dl_space_build(dl_space *s, const double *xyz, int32_t n, int periodic,
             s->box[j] = box[j];
         s->margin = m;
     }
+}
+
+int dl_space_copy(const dl_space *s, dl_space *out, dl_err *err)
+{
+    *out = *s;
+    out->tri = dl_tri_clone(s->tri, err);
+    return out->tri != NULL ? DL_OK : DL_ENOMEM;
+}
+
+void dl_space_free_copy(dl_space *s)
+{
+    dl_tri_free(s->tri);
+    memset(s, 0, sizeof *s);
 }
 
 int dl_space_remove(dl_space *s, int32_t i, int32_t hints[DL_MAX_COPIES],

@@ -50,8 +50,21 @@ int dl_space_kept(const dl_space *s, int32_t t);
 int dl_space_canonical(const dl_space *s, int32_t t);
 
 /* Smallest dihedral angle (degrees) of live finite tet slot t, from the
- * current positions. [fails: none] */
+ * current positions; the same bits whichever rotation of the tet the slot
+ * holds. [fails: none] */
 double dl_space_min_dihedral(const dl_space *s, int32_t t);
+
+/* A copy of s with a triangulation of its own (a deep copy) that borrows
+ * everything else from s, which must outlive it; for a thread that moves
+ * points in its own copy. Free it with dl_space_free_copy. [fails: oom] */
+int dl_space_copy(const dl_space *s, dl_space *out, dl_err *err);
+void dl_space_free_copy(dl_space *s);
+
+/* Circumcentre and squared radius (floating point) of the finite tet with
+ * vertices v, the same bits in whatever order v lists them; 0 for a flat
+ * tet. [fails: none] */
+int dl_space_circumball(const dl_space *s, const int32_t v[4], double ctr[3],
+                        double *r2);
 
 /* A point has at most 7 copies (a corner of the cell), plus itself. */
 #define DL_MAX_COPIES 8

@@ -1,0 +1,55 @@
+#!/bin/sh
+# test_threads.sh: the repair's threads. Sets large enough that blocks of
+# one colour are repaired at once, cleaned with 1, 2 and 3 threads: the
+# meshes must be the same bits, and the ThreadSanitizer build (when it has
+# been built, as `make test` does) must report no race. Runs against the
+# plain build only; prints "test_threads: N passed, N failed".
+BIN=${DL_BIN:-build/bin/desliver}
+TSAN=build-tsan/bin/desliver
+pass=0; fail=0
+case "$BIN" in *asan*|*tsan*) echo "test_threads: 0 passed, 0 failed"; exit 0;; esac
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+check() {
+    # $1: label, $2: 0 when the check held
+    if [ "$2" -eq 0 ]; then pass=$((pass + 1)); else
+        fail=$((fail + 1)); echo "FAIL $1"; fi
+}
+mesh() {
+    jq -c '[.points, .tetrahedra, .offsets, .quality, .moved_points,
+            .repair_moves, .repair_rounds, .peeled]' "$1"
+}
+# periodic: a target high enough for many rounds (a tet's quality that
+# depended on which rotation of it a copy holds made 1 and 2 threads part
+# here); bounded: the default target, with the skin
+"$BIN" gen jittered 6000 --periodic --seed 3 -o "$tmp/p.json"
+"$BIN" gen jittered 6000 --seed 3 -o "$tmp/b.json"
+opt_p="--target-dihedral 22"
+opt_b="--target-dihedral 0"
+for set in p b; do
+    eval opt=\$opt_$set
+    for t in 1 2 3; do
+        "$BIN" clean "$tmp/$set.json" -o "$tmp/$set$t.json" $opt \
+            --threads $t --quiet
+        check "$set: clean with $t threads" $?
+    done
+    mesh "$tmp/${set}1.json" >"$tmp/ref"
+    for t in 2 3; do
+        mesh "$tmp/$set$t.json" | cmp -s - "$tmp/ref"
+        check "$set: $t threads give the bits of 1 thread" $?
+    done
+    if [ -x "$TSAN" ]; then
+        TSAN_OPTIONS="halt_on_error=1 exitcode=66" "$TSAN" clean \
+            "$tmp/$set.json" -o "$tmp/${set}t.json" $opt --threads 2 \
+            --quiet 2>"$tmp/tsan.err"
+        rc=$?
+        [ $rc -eq 0 ] && ! grep -q ThreadSanitizer "$tmp/tsan.err"
+        r=$?
+        check "$set: ThreadSanitizer, 2 threads (exit $rc)" $r
+        [ $r -eq 0 ] || head -n 40 "$tmp/tsan.err"
+        mesh "$tmp/${set}t.json" | cmp -s - "$tmp/ref"
+        check "$set: the ThreadSanitizer build gives the same bits" $?
+    fi
+done
+echo "test_threads: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
