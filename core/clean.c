@@ -194,12 +194,19 @@ static void impact_stats(run *r)
     r->res->n_moved = moved;
 }
 
+/* With sort, the tets go out in canonical order (dl_mesh_sort), not in
+ * slot order. */
 static int quality_of_space(const dl_space *sp, const uint8_t *skip,
-                            int threads, dl_quality *q, dl_mesh *keep,
-                            dl_err *err)
+                            int threads, int sort, dl_quality *q,
+                            dl_mesh *keep, dl_err *err)
 {
     dl_mesh m;
     int rc = dl_space_export(sp, skip, &m, err);
+    if (rc == DL_OK && sort && (rc = dl_mesh_sort(&m)) != DL_OK) {
+        rc = dl_err_set(err, rc, "out of memory sorting %d tets",
+                        (int)m.nt);
+        dl_mesh_free(&m);
+    }
     if (rc != DL_OK)
         return rc;
     mesh_quality_threads(&m, threads, q);
@@ -284,8 +291,8 @@ static int run_phases(run *r, const double *xyz)
     e->sp.label = r->perm;
     if (rc != DL_OK)
         return rc;
-    if ((rc = quality_of_space(&e->sp, NULL, e->threads, &r->res->before,
-                               NULL, err)))
+    if ((rc = quality_of_space(&e->sp, NULL, e->threads, 0,
+                               &r->res->before, NULL, err)))
         return rc;
     if (!o->periodic && (rc = pin_box_faces(e)) != DL_OK)
         return dl_err_set(err, rc, "out of memory for %d points", (int)e->n);
@@ -315,21 +322,9 @@ static int run_phases(run *r, const double *xyz)
     phase_done(r, DL_PHASE_REBUILD);
     if (e->phi > 0 && (rc = dl_repair_run(e)) != DL_OK)
         return dl_err_set(err, rc, "repair failed: %s", dl_strerror(rc));
-    phase_done(r, DL_PHASE_REPAIR);
-    if (e->repair_moves > 0) {
-        /* the repair's moves leave the tets in slots that depend on how
-         * many threads made them; a fresh build of the same points puts
-         * them where the thread count has no say */
-        dl_space_free(&e->sp);
-        rc = dl_space_build(&e->sp, e->cur, e->n, o->periodic, o->box,
-                            o->seed, err);
-        e->sp.label = r->perm;
-        phase_done(r, DL_PHASE_REBUILD);
-    } else {
-        rc = dl_space_verify(&e->sp, err);
-    }
-    if (rc != DL_OK)
+    if ((rc = dl_space_verify(&e->sp, err)) != DL_OK)
         return rc;
+    phase_done(r, DL_PHASE_REPAIR);
     return finish(r, xyz);
 }
 
@@ -349,7 +344,11 @@ static int output(run *r)
         return dl_err_set(e->err, rc, "out of memory peeling");
     }
     phase_done(r, DL_PHASE_PEEL);
-    rc = quality_of_space(&e->sp, skip, e->threads, &r->res->after,
+    /* after repair moves the slots depend on the thread count (each
+     * thread moved points in its own copy): canonical order then; a fresh
+     * build (no move, or reverted) is in an order of its own already */
+    int sort = e->repair_moves > 0 && !r->res->reverted;
+    rc = quality_of_space(&e->sp, skip, e->threads, sort, &r->res->after,
                           &r->res->mesh, e->err);
     free(skip);
     return rc;

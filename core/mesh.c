@@ -99,3 +99,81 @@ int dl_mesh_validate(const dl_mesh *m, dl_err *err)
     }
     return DL_OK;
 }
+
+/* ---------- canonical order ---------- */
+
+typedef struct tetrec {
+    int32_t v[4];
+    int8_t off[12];
+} tetrec;
+
+/* Vertex a of r before vertex b: by index, then offset (a tiny periodic
+ * set may hold two copies of one point in a tet). */
+static int vless(const tetrec *r, int a, int b)
+{
+    if (r->v[a] != r->v[b])
+        return r->v[a] < r->v[b];
+    return memcmp(r->off + 3 * a, r->off + 3 * b, 3) < 0;
+}
+
+/* The even permutation of r that puts its least vertex first and the least
+ * of the other three second: one of the 12 rotations that keep the
+ * orientation, the same whichever of them r started as. */
+static void rotate_canonical(tetrec *r)
+{
+    static const int first[4][4] = {
+        {0, 1, 2, 3}, {1, 0, 3, 2}, {2, 3, 0, 1}, {3, 2, 1, 0}};
+    int m = 0;
+    for (int k = 1; k < 4; k++)
+        if (vless(r, k, m))
+            m = k;
+    tetrec a = *r;
+    for (int k = 0; k < 4; k++) {
+        r->v[k] = a.v[first[m][k]];
+        memcpy(r->off + 3 * k, a.off + 3 * first[m][k], 3);
+    }
+    int c = 1;
+    for (int k = 2; k < 4; k++)
+        if (vless(r, k, c))
+            c = k;
+    a = *r;
+    for (int k = 0; k < 3; k++) { /* a cyclic shift of the last three */
+        int from = 1 + (c - 1 + k) % 3;
+        r->v[1 + k] = a.v[from];
+        memcpy(r->off + 3 * (1 + k), a.off + 3 * from, 3);
+    }
+}
+
+static int cmp_tetrec(const void *pa, const void *pb)
+{
+    const tetrec *a = pa, *b = pb;
+    for (int k = 0; k < 4; k++)
+        if (a->v[k] != b->v[k])
+            return a->v[k] < b->v[k] ? -1 : 1;
+    return memcmp(a->off, b->off, sizeof a->off);
+}
+
+int dl_mesh_sort(dl_mesh *m)
+{
+    if (m->nt == 0)
+        return DL_OK;
+    tetrec *r = malloc((size_t)m->nt * sizeof *r);
+    if (r == NULL)
+        return DL_ENOMEM;
+    for (int32_t t = 0; t < m->nt; t++) {
+        memcpy(r[t].v, m->tet + 4 * (size_t)t, sizeof r[t].v);
+        if (m->offset != NULL)
+            memcpy(r[t].off, m->offset + 12 * (size_t)t, sizeof r[t].off);
+        else
+            memset(r[t].off, 0, sizeof r[t].off);
+        rotate_canonical(&r[t]);
+    }
+    qsort(r, (size_t)m->nt, sizeof *r, cmp_tetrec);
+    for (int32_t t = 0; t < m->nt; t++) {
+        memcpy(m->tet + 4 * (size_t)t, r[t].v, sizeof r[t].v);
+        if (m->offset != NULL)
+            memcpy(m->offset + 12 * (size_t)t, r[t].off, sizeof r[t].off);
+    }
+    free(r);
+    return DL_OK;
+}

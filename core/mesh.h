@@ -37,4 +37,9 @@ void dl_mesh_vertex(const dl_mesh *m, int32_t t, int k, double p[3]);
  * [fails: input] */
 int dl_mesh_validate(const dl_mesh *m, dl_err *err);
 
+/* Puts every tet in a canonical rotation (an even permutation, so the
+ * orientation stays) and the tets in ascending order of their vertices: the
+ * same bytes for the same tets, whatever order they came in. [fails: oom] */
+int dl_mesh_sort(dl_mesh *m);
+
 #endif

@@ -621,13 +621,14 @@ static void repair_tet(repair *r, worker *w, const int32_t k[3], int32_t j)
             if (tv[f] == movers[m])
                 movers[4 + m] = tets[nbr[f]];
     }
-    int moved = 0;
+    int alive = 1;
     w->zone_hit = 0;
-    for (int m = 0; m < 8 && !moved && w->err == DL_OK; m++)
-        if (movers[m] >= 0) /* not the infinite vertex */
-            moved = improve_point(r, w, k, w->sp.orig[movers[m]], r->thr,
-                                  r->effort);
-    if (w->zone_hit && w->err == DL_OK && find_tet(w, r->b[j].v) >= 0)
+    for (int m = 0; m < 8 && alive && w->err == DL_OK; m++)
+        if (movers[m] >= 0 && /* not the infinite vertex */
+            improve_point(r, w, k, w->sp.orig[movers[m]], r->thr, r->effort))
+            /* a neighbour's move may help others and leave this one */
+            alive = m >= 4 && find_tet(w, r->b[j].v) >= 0;
+    if (alive && w->zone_hit && w->err == DL_OK)
         w->err = defer(w, j);
 }
 

@@ -6,6 +6,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "clean.h"
 #include "gen.h"
 #include "mesh.h"
 #include "predicates.h"
@@ -397,6 +398,75 @@ static void test_mesh(void)
     CHECK(dl_mesh_validate(NULL, NULL) == DL_EINPUT, "NULL mesh");
 }
 
+/* dl_mesh_sort: the same bytes from any rotation and order of the same
+ * tets, orientation kept, tets ascending with the least vertex first. */
+static void test_mesh_sort(void)
+{
+    for (int periodic = 0; periodic <= 1; periodic++) {
+        double *x = NULL;
+        int32_t np = 0;
+        dl_err err;
+        dl_mesh a, b;
+        static const double box[3] = {1, 1, 1};
+        if (dl_gen_points(DL_GEN_JITTERED, 600, 0.3, periodic, 5, &x, &np,
+                          &err) != DL_OK ||
+            dl_delaunay(x, np, periodic, box, &a, &err) != DL_OK) {
+            CHECK(0, "setup: %s", err.msg);
+            free(x);
+            return;
+        }
+        dl_delaunay(x, np, periodic, box, &b, &err);
+        /* b: each tet turned by an even permutation, the tets shuffled */
+        static const int even[12][4] = {
+            {0, 1, 2, 3}, {0, 2, 3, 1}, {0, 3, 1, 2}, {1, 0, 3, 2},
+            {1, 2, 0, 3}, {1, 3, 2, 0}, {2, 0, 1, 3}, {2, 1, 3, 0},
+            {2, 3, 0, 1}, {3, 0, 2, 1}, {3, 1, 0, 2}, {3, 2, 1, 0}};
+        uint32_t st = 12345;
+        for (int32_t t = 0; t < b.nt; t++) {
+            st = st * 1664525u + 1013904223u;
+            int32_t u = (int32_t)((st >> 8) % (uint32_t)(t + 1));
+            int32_t v[4], w[4];
+            int8_t o[12], q[12];
+            const int *p = even[(st >> 4) % 12];
+            memcpy(v, b.tet + 4 * t, sizeof v);
+            memcpy(w, b.tet + 4 * u, sizeof w);
+            for (int k = 0; k < 4; k++)
+                b.tet[4 * t + k] = v[p[k]];
+            memcpy(b.tet + 4 * u, b.tet + 4 * t, sizeof v);
+            memcpy(b.tet + 4 * t, w, sizeof w);
+            if (periodic) {
+                memcpy(o, b.offset + 12 * t, 12);
+                memcpy(q, b.offset + 12 * u, 12);
+                for (int k = 0; k < 4; k++)
+                    memcpy(b.offset + 12 * t + 3 * k, o + 3 * p[k], 3);
+                memcpy(b.offset + 12 * u, b.offset + 12 * t, 12);
+                memcpy(b.offset + 12 * t, q, 12);
+            }
+        }
+        CHECK(dl_mesh_sort(&a) == DL_OK && dl_mesh_sort(&b) == DL_OK,
+              "sort");
+        CHECK(a.nt == b.nt && memcmp(a.tet, b.tet, 16 * (size_t)a.nt) == 0 &&
+              (!periodic || memcmp(a.offset, b.offset, 12 * (size_t)a.nt) ==
+                                0),
+              "periodic %d: the same bytes from a shuffled copy", periodic);
+        int bad = 0;
+        for (int32_t t = 0; t < a.nt; t++) {
+            double p[4][3];
+            for (int k = 0; k < 4; k++)
+                dl_mesh_vertex(&a, t, k, p[k]);
+            const int32_t *v = a.tet + 4 * t;
+            bad += dl_orient3d(p[0], p[1], p[2], p[3]) <= 0 ||
+                   v[0] > v[1] || v[0] > v[2] || v[0] > v[3] ||
+                   v[1] > v[2] || v[1] > v[3] || (t > 0 && v[-4] > v[0]);
+        }
+        CHECK(bad == 0, "periodic %d: %d tets badly oriented or out of "
+              "order", periodic, bad);
+        dl_mesh_free(&a);
+        dl_mesh_free(&b);
+        free(x);
+    }
+}
+
 int main(void)
 {
     test_counts();
@@ -408,6 +478,7 @@ int main(void)
     test_degenerate();
     test_good_sets();
     test_mesh();
+    test_mesh_sort();
     test_large();
     TEST_REPORT("test_validate");
 }
