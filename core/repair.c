@@ -87,6 +87,7 @@ typedef struct repair {
     int32_t *runs;   /* a colour's blocks: runs[k]..runs[k+1] in b */
     int32_t nruns;
     atomic_int next; /* next run to take */
+    int32_t *last;   /* per point: 1 + its latest entry in its mover's log */
 } repair;
 
 /* ---------- blocks and zones ---------- */
@@ -363,7 +364,8 @@ static void commit_tx(const dl_engine *e, worker *w)
     dl_tri_commit(t);
 }
 
-static int log_move(worker *w, int32_t i, const double x[3])
+static int log_move(const repair *r, worker *w, int32_t i,
+                    const double x[3])
 {
     if (w->nlog == w->caplog) {
         int32_t cap = w->caplog ? 2 * w->caplog : 256;
@@ -376,6 +378,7 @@ static int log_move(worker *w, int32_t i, const double x[3])
     w->log[w->nlog].i = i;
     memcpy(w->log[w->nlog].x, x, sizeof w->log[w->nlog].x);
     w->nlog++;
+    r->last[i] = w->nlog; /* i is this worker's until the colour ends */
     return DL_OK;
 }
 
@@ -465,7 +468,7 @@ static int improve_point(const repair *r, worker *w, const int32_t k[3],
     if (rc == DL_OK)
         rc = grow_cache(w);
     if (rc == DL_OK)
-        rc = log_move(w, i, bx);
+        rc = log_move(r, w, i, bx);
     if (rc != DL_OK) {
         dl_tri_rollback(s->tri);
         w->err = rc == DL_EGEOM ? DL_EINTERNAL : rc;
@@ -692,6 +695,8 @@ static void sync_task(void *arg, int32_t kw)
     for (int o = 0; o < r->nw && w->err == DL_OK; o++)
         for (int32_t j = 0; o != kw && j < r->w[o].nlog; j++) {
             const move *m = &r->w[o].log[j];
+            if (r->last[m->i] != j + 1)
+                continue; /* moved again later: only the last one counts */
             dl_tri_begin(w->sp.tri);
             int rc = dl_space_move(&w->sp, m->i, m->x, NULL);
             if (rc == DL_OK)
@@ -786,7 +791,8 @@ static int workers_init(repair *r)
     dl_engine *e = r->e;
     int nw = e->threads < REPAIR_COPIES ? e->threads : REPAIR_COPIES;
     r->w = calloc((size_t)(nw > 0 ? nw : 1), sizeof *r->w);
-    if (r->w == NULL)
+    r->last = malloc(((size_t)e->n + 1) * sizeof *r->last);
+    if (r->w == NULL || r->last == NULL)
         return DL_ENOMEM;
     r->nw = 1;
     r->w[0].sp = e->sp;
@@ -821,6 +827,7 @@ static void workers_free(repair *r)
         free(r->w[k].late);
     }
     free(r->w);
+    free(r->last);
     free(r->b);
     free(r->runs);
 }
