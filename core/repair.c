@@ -660,7 +660,8 @@ static int sweep(repair *r)
             if (defer(w0, r->w[k].late[j]) != DL_OK)
                 return DL_ENOMEM;
     int32_t n = w0->nlate;
-    qsort(w0->late, (size_t)n, sizeof *w0->late, cmp_i32);
+    if (n > 1)
+        qsort(w0->late, (size_t)n, sizeof *w0->late, cmp_i32);
     for (int k = 0; k < r->nw; k++)
         r->w[k].nlate = 0;
     for (int32_t j = 0; j < n && w0->err == DL_OK && !time_is_up(r->e); j++)
