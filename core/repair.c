@@ -561,14 +561,12 @@ static int collect_bad(repair *r, double thr)
     return DL_OK;
 }
 
-/* The slot of the tet with vertices v (ascending) in w's copy, or -1. */
-static int32_t find_tet(const worker *w, const int32_t v[4])
+/* The slot of the tet with vertices v (ascending) among the n tets of
+ * star, or -1. */
+static int32_t find_in(const dl_tri *t, const int32_t *star, int n,
+                       const int32_t v[4])
 {
-    int32_t star[512];
-    int n = dl_tri_star(w->sp.tri, v[0], star, 512);
-    if (n < 0)
-        n = n == -(1 << 30) ? 0 : 512;
-    const int32_t *tv = dl_tri_tets(w->sp.tri);
+    const int32_t *tv = dl_tri_tets(t);
     for (int k = 0; k < n; k++) {
         int32_t u[4];
         memcpy(u, tv + 4 * (size_t)star[k], sizeof u);
@@ -577,6 +575,26 @@ static int32_t find_tet(const worker *w, const int32_t v[4])
             return star[k];
     }
     return -1;
+}
+
+/* The slot of the tet with vertices v (ascending) in w's copy, or -1. The
+ * whole star is searched even when it is huge: a partial one would depend
+ * on the copy's slots. Out of memory sets w->err. */
+static int32_t find_tet(worker *w, const int32_t v[4])
+{
+    enum { CAP = 512 };
+    int32_t star[CAP];
+    int n = dl_tri_star(w->sp.tri, v[0], star, CAP);
+    if (n >= 0)
+        return find_in(w->sp.tri, star, n, v);
+    int32_t *big = n == -(1 << 30) ? NULL : malloc((size_t)-n * sizeof *big);
+    int32_t s = -1;
+    if (big != NULL && dl_tri_star(w->sp.tri, v[0], big, -n) == -n)
+        s = find_in(w->sp.tri, big, -n, v);
+    else
+        w->err = DL_ENOMEM;
+    free(big);
+    return s;
 }
 
 static int time_is_up(const dl_engine *e)
