@@ -491,17 +491,8 @@ static int cmp_bad(const void *a, const void *b)
         return (x->block > y->block) - (x->block < y->block);
     if (x->q != y->q)
         return x->q < y->q ? -1 : 1;
-    return memcmp(x->v, y->v, sizeof x->v) < 0 ? -1 : 1;
-}
-
-static void sort4(int32_t v[4])
-{
-    for (int i = 1; i < 4; i++)
-        for (int j = i; j > 0 && v[j - 1] > v[j]; j--) {
-            int32_t t = v[j];
-            v[j] = v[j - 1];
-            v[j - 1] = t;
-        }
+    int c = memcmp(x->v, y->v, sizeof x->v); /* any fixed order will do */
+    return (c > 0) - (c < 0);
 }
 
 /* The block of a tet: the one holding its centroid (wrapped into the
@@ -550,7 +541,7 @@ static int collect_bad(repair *r, double thr)
         }
         b[n].q = w->q[s];
         memcpy(b[n].v, tv + 4 * (size_t)s, sizeof b[n].v);
-        sort4(b[n].v);
+        dl_space_sort_tet(b[n].v);
         place_bad(r, &w->sp, &b[n]);
         n++;
     }
@@ -570,7 +561,7 @@ static int32_t find_in(const dl_tri *t, const int32_t *star, int n,
     for (int k = 0; k < n; k++) {
         int32_t u[4];
         memcpy(u, tv + 4 * (size_t)star[k], sizeof u);
-        sort4(u);
+        dl_space_sort_tet(u);
         if (memcmp(u, v, sizeof u) == 0)
             return star[k];
     }

@@ -139,6 +139,16 @@ int dl_space_canonical(const dl_space *s, int32_t t)
     return v[best] < s->n;
 }
 
+void dl_space_sort_tet(int32_t v[4])
+{
+    for (int i = 1; i < 4; i++)
+        for (int j = i; j > 0 && v[j - 1] > v[j]; j--) {
+            int32_t tmp = v[j];
+            v[j] = v[j - 1];
+            v[j - 1] = tmp;
+        }
+}
+
 double dl_space_min_dihedral(const dl_space *s, int32_t t)
 {
     /* in ascending vertex order: the rounding then depends on the tet, not
@@ -146,12 +156,7 @@ double dl_space_min_dihedral(const dl_space *s, int32_t t)
      * triangulation made by different moves hold different ones) */
     int32_t v[4];
     memcpy(v, dl_tri_tets(s->tri) + 4 * (size_t)t, sizeof v);
-    for (int i = 1; i < 4; i++)
-        for (int j = i; j > 0 && v[j - 1] > v[j]; j--) {
-            int32_t tmp = v[j];
-            v[j] = v[j - 1];
-            v[j - 1] = tmp;
-        }
+    dl_space_sort_tet(v);
     const double *x = dl_tri_xyz(s->tri);
     return dl_tet_min_dihedral(x + 3 * (size_t)v[0], x + 3 * (size_t)v[1],
                                x + 3 * (size_t)v[2], x + 3 * (size_t)v[3]);
@@ -194,12 +199,7 @@ int dl_space_circumball(const dl_space *s, const int32_t v[4], double ctr[3],
 {
     int32_t u[4];
     memcpy(u, v, sizeof u);
-    for (int i = 1; i < 4; i++)
-        for (int j = i; j > 0 && u[j - 1] > u[j]; j--) {
-            int32_t tmp = u[j];
-            u[j] = u[j - 1];
-            u[j - 1] = tmp;
-        }
+    dl_space_sort_tet(u);
     const double *x = dl_tri_xyz(s->tri);
     return circumball(x + 3 * (size_t)u[0], x + 3 * (size_t)u[1],
                       x + 3 * (size_t)u[2], x + 3 * (size_t)u[3], ctr, r2);
