@@ -364,17 +364,27 @@ static void commit_tx(const dl_engine *e, worker *w)
     dl_tri_commit(t);
 }
 
+/* Array a, of *cap elements of size elem, with room for element n: a
+ * itself, or a larger copy (*cap updated); NULL, leaving a as it is, when
+ * memory runs out. */
+static void *room(void *a, int32_t *cap, int32_t n, size_t elem)
+{
+    if (n < *cap)
+        return a;
+    int32_t c = *cap > 0 ? 2 * *cap : 64;
+    void *b = realloc(a, (size_t)c * elem);
+    if (b != NULL)
+        *cap = c;
+    return b;
+}
+
 static int log_move(const repair *r, worker *w, int32_t i,
                     const double x[3])
 {
-    if (w->nlog == w->caplog) {
-        int32_t cap = w->caplog ? 2 * w->caplog : 256;
-        move *m = realloc(w->log, (size_t)cap * sizeof *m);
-        if (m == NULL)
-            return DL_ENOMEM;
-        w->log = m;
-        w->caplog = cap;
-    }
+    move *m = room(w->log, &w->caplog, w->nlog, sizeof *m);
+    if (m == NULL)
+        return DL_ENOMEM;
+    w->log = m;
     w->log[w->nlog].i = i;
     memcpy(w->log[w->nlog].x, x, sizeof w->log[w->nlog].x);
     w->nlog++;
@@ -530,15 +540,12 @@ static int collect_bad(repair *r, double thr)
          * the periodic cell, or in a bounded set's skin) */
         if (tv[4 * (size_t)s] == DL_DEAD || w->q[s] >= thr || w->q[s] >= 90.0)
             continue;
-        if (n == cap) {
-            cap *= 2;
-            bad *nb2 = realloc(b, (size_t)cap * sizeof *b);
-            if (nb2 == NULL) {
-                free(b);
-                return DL_ENOMEM;
-            }
-            b = nb2;
+        bad *nb2 = room(b, &cap, n, sizeof *b);
+        if (nb2 == NULL) {
+            free(b);
+            return DL_ENOMEM;
         }
+        b = nb2;
         b[n].q = w->q[s];
         memcpy(b[n].v, tv + 4 * (size_t)s, sizeof b[n].v);
         dl_space_sort_tet(b[n].v);
@@ -599,14 +606,10 @@ static int workers_err(const repair *r);
 
 static int defer(worker *w, int32_t j)
 {
-    if (w->nlate == w->caplate) {
-        int32_t cap = w->caplate ? 2 * w->caplate : 64;
-        int32_t *a = realloc(w->late, (size_t)cap * sizeof *a);
-        if (a == NULL)
-            return DL_ENOMEM;
-        w->late = a;
-        w->caplate = cap;
-    }
+    int32_t *a = room(w->late, &w->caplate, w->nlate, sizeof *a);
+    if (a == NULL)
+        return DL_ENOMEM;
+    w->late = a;
     w->late[w->nlate++] = j;
     return DL_OK;
 }
