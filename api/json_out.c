@@ -200,9 +200,11 @@ static void put_summary(FILE *f, const dl_result *r)
     put_double(f, r->max_impact_used);
     fprintf(f, ",\n  \"moved_points\": %d,\n  \"peeled\": %d,\n"
             "  \"repair_rounds\": %d,\n  \"repair_moves\": %d,\n"
+            "  \"repair_pair_moves\": %d,\n"
             "  \"repair_stopped\": \"%s\",\n  \"reverted\": %s,\n"
             "  \"threads\": %d,\n  \"timings\": {", (int)r->n_moved,
             (int)r->n_peeled, (int)r->repair_rounds, (int)r->repair_moves,
+            (int)r->repair_pairs,
             r->repair_stop ? r->repair_stop : "none",
             r->reverted ? "true" : "false", r->threads);
     for (int i = 0; i < DL_N_PHASES; i++) {

@@ -26,7 +26,7 @@ int dlj_write_mesh(FILE *f, const dl_mesh *m, dl_err *err);
 
 /* The output of dl_clean: the mesh, then "quality": {"before": Q,
  * "after": Q}, max_impact_used, moved_points, peeled, repair_rounds,
- * repair_moves, threads, timings {phase: seconds, ..., "total"}.
+ * repair_moves, repair_pair_moves, threads, timings {phase: seconds, ..., "total"}.
  * [fails: io] */
 int dlj_write_result(FILE *f, const dl_result *r, dl_err *err);
 

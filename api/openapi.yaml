@@ -591,6 +591,9 @@ components:
         peeled: { type: integer }
         repair_rounds: { type: integer }
         repair_moves: { type: integer }
+        repair_pair_moves:
+          type: integer
+          description: of the repair moves, how many moved two points at once (each pair counts 2 in repair_moves)
         repair_stopped:
           type: string
           enum: [target, ceiling, converged, time_limit, round_limit, none]

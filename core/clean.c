@@ -401,6 +401,7 @@ int dl_clean(const double *xyz, int32_t np, const dl_options *opt,
     res->threads = e->threads;
     res->repair_rounds = e->repair_rounds;
     res->repair_moves = e->repair_moves;
+    res->repair_pairs = e->repair_pairs;
     res->repair_stop = e->repair_stop ? e->repair_stop : "none";
     res->seconds_total = dl_engine_now() - e->t_start;
     dl_space_free(&e->sp);

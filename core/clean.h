@@ -59,7 +59,8 @@ typedef struct dl_result {
     int32_t n_moved;         /* points with p' != p */
     int32_t n_peeled;        /* hull tets removed by peeling */
     int32_t repair_rounds;   /* repair rounds run */
-    int32_t repair_moves;    /* accepted repair moves */
+    int32_t repair_moves;    /* accepted repair moves (a pair counts 2) */
+    int32_t repair_pairs;    /* of which moves of two points at once */
     const char *repair_stop; /* why the repair stopped (static string):
                                 "target" reached, "ceiling" (no target,
                                 and the worst tet reached 30 degrees),

@@ -19,7 +19,7 @@ typedef struct dl_engine {
     int threads;
     double t_start;       /* wall clock at the start, seconds */
     dl_space sp;          /* the triangulation of cur */
-    int32_t repair_rounds, repair_moves;
+    int32_t repair_rounds, repair_moves, repair_pairs;
     const char *repair_stop; /* see dl_result */
     uint8_t *skin;        /* bounded: per vertex, in the skin (repair.c);
                              the repair leaves it to peeling */

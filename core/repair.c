@@ -6,7 +6,10 @@
  * that filled the hole p left and those p' then conflicted with. Only moves
  * that raise that local minimum are kept, so the global minimum never goes
  * down. Candidates lie in the ball of radius phi N(p) around p's ORIGINAL
- * position, so repeated moves never drift past the impact bound.
+ * position, so repeated moves never drift past the impact bound. When no
+ * single move helps any more, the worst tets try pairs of their vertices
+ * moved together, scored the same way (at 100k points that lifted the
+ * stalled worst tet by about 2 degrees).
  *
  * In parallel: space is cut into blocks a few spacings wide, coloured by the
  * parity of their grid coordinates. The blocks of one colour are repaired
@@ -33,6 +36,13 @@
 #define REPAIR_GAIN 0.1  /* progress: the worst rises this many degrees */
 #define REPAIR_SHRINK 0.2 /* or the shortfall below thr falls by this */
 #define REPAIR_BLOCK 4.0 /* block width, in mean point spacings */
+#define PAIR_STEP 2       /* pair moves: every other candidate of each */
+#define PAIR_EFFORT 2     /* in rounds of at least this effort */
+#define PAIR_BAND 0.5     /* for tets this close to the worst, degrees */
+#define PAIR_BELOW 25.0   /* without a target, while the worst is below this:
+                           * past it no sliver is left, and pairs would only
+                           * polish, at their high price (a 1000-point
+                           * periodic set went from 18 s to the time limit) */
 #define REPAIR_COPIES 4  /* at most this many threads, each with a copy of
                           * the triangulation (300 MB at 1M points) */
 
@@ -59,6 +69,7 @@ typedef struct worker {
     move *log;       /* moves made in the current colour, for the others */
     int32_t nlog, caplog;
     int32_t moves;   /* moves made in the current round */
+    int32_t pairs;   /* of which pair moves */
     int zone_hit;    /* a candidate of the current tet was outside its zone */
     int32_t *late;   /* tets that only their zone kept from moving */
     int32_t nlate, caplate;
@@ -81,6 +92,8 @@ typedef struct repair {
     grid g;
     double shift;    /* this round's grid shift, in blocks */
     double thr;
+    double floor;    /* the worst tet when the round began */
+    int pairs;       /* whether stalled rounds may try pair moves */
     int effort;
     bad *b;          /* this round's bad tets, by colour, block, quality */
     int32_t nbad;
@@ -421,6 +434,12 @@ static int try_candidate(const repair *r, worker *w, const int32_t k[3],
     return rc;
 }
 
+/* Not a corner of a box, where every candidate is the point itself. */
+static int movable(const dl_engine *e, int32_t i)
+{
+    return e->fix == NULL || e->fix[i] != 7;
+}
+
 /* Tries the candidates of point i within zone k: removes it (and its
  * copies) once, then inserts it at each candidate from that savepoint.
  * Keeps the best if it improves on what it destroys, stopping early at one
@@ -434,8 +453,8 @@ static int improve_point(const repair *r, worker *w, const int32_t k[3],
     const dl_engine *e = r->e;
     int32_t hints[DL_MAX_COPIES];
     double best = -1, bx[3] = {0, 0, 0};
-    if (e->fix != NULL && e->fix[i] == 7)
-        return 0; /* a corner of a box: every candidate is the point */
+    if (!movable(e, i))
+        return 0;
     dl_tri_begin(s->tri);
     int rc = dl_space_remove(s, i, hints, NULL);
     if (rc == DL_OK && !tx_in_zone(r, w, k, 0, 0)) {
@@ -487,6 +506,94 @@ static int improve_point(const repair *r, worker *w, const int32_t k[3],
     commit_tx(e, w);
     memcpy(e->cur + 3 * (size_t)i, bx, 3 * sizeof *bx); /* i is this block's */
     w->moves++;
+    return 1;
+}
+
+/* Point i at x, keeping the move: the transaction is left open. */
+static int place(dl_space *s, int32_t i, const double x[3])
+{
+    int32_t hints[DL_MAX_COPIES];
+    int rc = dl_space_remove(s, i, hints, NULL);
+    return rc == DL_OK ? dl_space_insert(s, i, x, hints, NULL) : rc;
+}
+
+/* Two points at once, for the worst tets that no single move fixes: at the
+ * impact bound, whatever lifts one vertex off the sliver makes another tet
+ * with a neighbour as bad, which a move of a second vertex can fix. For
+ * each candidate of u, v is removed once and tried at its candidates from
+ * that savepoint; the pair is scored like a single move, on every tet the
+ * two change together. Returns 1 when the pair was moved. */
+static int improve_pair(const repair *r, worker *w, const int32_t k[3],
+                        int32_t u, int32_t v, double thr)
+{
+    dl_space *s = &w->sp;
+    const dl_engine *e = r->e;
+    double best = -1, bu[3] = {0, 0, 0}, bv[3] = {0, 0, 0}, ru[9], rv[9];
+    uint64_t seed = e->opt->seed + 7919u * (uint64_t)r->round + 15485863u;
+    dl_candidate_rotation(seed, u, ru);
+    dl_candidate_rotation(seed, v, rv);
+    for (int a = 1; a < DL_NCAND && best < thr && w->err == DL_OK;
+         a += PAIR_STEP) {
+        double xu[3];
+        int32_t hints[DL_MAX_COPIES];
+        dl_engine_candidate(e, u, ru, r->cand[a], xu);
+        if (!dl_engine_admissible(e, xu))
+            continue;
+        dl_tri_begin(s->tri);
+        int rc = place(s, u, xu);
+        if (rc == DL_OK)
+            rc = dl_space_remove(s, v, hints, NULL);
+        if (rc == DL_OK)
+            rc = grow_cache(w);
+        if (rc == DL_OK && !tx_in_zone(r, w, k, 0, 0)) {
+            w->zone_hit = 1;
+            rc = DL_EGEOM;
+        }
+        if (rc != DL_OK) {
+            dl_tri_rollback(s->tri);
+            if (rc == DL_ENOMEM || rc == DL_EINTERNAL)
+                w->err = rc;
+            continue;
+        }
+        dl_tri_mark(s->tri);
+        int32_t from = dl_tri_nkilled(s->tri);
+        for (int b = 1; b < DL_NCAND && best < thr; b += PAIR_STEP) {
+            double xv[3], was = best;
+            dl_engine_candidate(e, v, rv, r->cand[b], xv);
+            if (!dl_engine_admissible(e, xv))
+                continue;
+            rc = try_candidate(r, w, k, from, v, xv, hints, &best, bv);
+            if (rc == DL_ENOMEM || rc == DL_EINTERNAL) {
+                w->err = rc;
+                break;
+            }
+            if (best > was)
+                memcpy(bu, xu, sizeof bu);
+        }
+        dl_tri_rollback(s->tri);
+    }
+    if (best < 0 || w->err != DL_OK)
+        return 0;
+    dl_tri_begin(s->tri);
+    int rc = place(s, u, bu);
+    if (rc == DL_OK)
+        rc = place(s, v, bv);
+    if (rc == DL_OK)
+        rc = grow_cache(w);
+    if (rc == DL_OK)
+        rc = log_move(r, w, u, bu);
+    if (rc == DL_OK)
+        rc = log_move(r, w, v, bv);
+    if (rc != DL_OK) {
+        dl_tri_rollback(s->tri);
+        w->err = rc == DL_EGEOM ? DL_EINTERNAL : rc;
+        return 0;
+    }
+    commit_tx(e, w);
+    memcpy(e->cur + 3 * (size_t)u, bu, sizeof bu);
+    memcpy(e->cur + 3 * (size_t)v, bv, sizeof bv);
+    w->moves += 2;
+    w->pairs++;
     return 1;
 }
 
@@ -643,6 +750,16 @@ static void repair_tet(repair *r, worker *w, const int32_t k[3], int32_t j)
             improve_point(r, w, k, w->sp.orig[movers[m]], r->thr, r->effort))
             /* a neighbour's move may help others and leave this one */
             alive = m >= 4 && find_tet(w, r->b[j].v) >= 0;
+    /* the last resort, in stalled rounds, for the worst tets only */
+    const int32_t *o = w->sp.orig;
+    for (int a = 0; a < 4 && alive && r->pairs && r->effort >= PAIR_EFFORT &&
+                    r->b[j].q < r->floor + PAIR_BAND && w->err == DL_OK; a++)
+        for (int b = a + 1; b < 4 && alive && w->err == DL_OK; b++) {
+            int32_t pu = o[r->b[j].v[a]], pv = o[r->b[j].v[b]];
+            if (pu != pv && movable(r->e, pu) && movable(r->e, pv) &&
+                improve_pair(r, w, k, pu, pv, r->thr))
+                alive = find_tet(w, r->b[j].v) >= 0;
+        }
     if (alive && w->zone_hit && w->err == DL_OK)
         w->err = defer(w, j);
 }
@@ -744,7 +861,7 @@ static int run_round(repair *r, double thr, int effort, int32_t *moves)
     if (rc != DL_OK || r->runs == NULL)
         return DL_ENOMEM;
     for (int k = 0; k < r->nw; k++)
-        r->w[k].moves = 0;
+        r->w[k].moves = r->w[k].pairs = 0;
     int32_t first = 0;
     for (int c = 0; c < 8 && rc == DL_OK && !time_is_up(r->e); c++) {
         r->nruns = 0;
@@ -768,8 +885,10 @@ static int run_round(repair *r, double thr, int effort, int32_t *moves)
     if (rc == DL_OK)
         rc = sweep(r);
     *moves = 0;
-    for (int k = 0; k < r->nw; k++)
+    for (int k = 0; k < r->nw; k++) {
         *moves += r->w[k].moves;
+        r->e->repair_pairs += r->w[k].pairs;
+    }
     r->e->repair_moves += *moves;
     return rc;
 }
@@ -875,6 +994,8 @@ int dl_repair_run(dl_engine *e)
         }
         if (target <= 0)
             thr = gmin + REPAIR_STEP;
+        r.floor = gmin;
+        r.pairs = target > 0 || gmin < PAIR_BELOW;
         double before = shortfall(&r, thr, NULL), after;
         int32_t moves = 0;
         rc = run_round(&r, thr, 2 * stalled, &moves);

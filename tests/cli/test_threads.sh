@@ -17,7 +17,8 @@ check() {
 }
 mesh() {
     jq -c '[.points, .tetrahedra, .offsets, .quality, .moved_points,
-            .repair_moves, .repair_rounds, .peeled]' "$1"
+            .repair_moves, .repair_pair_moves, .repair_rounds,
+            .peeled]' "$1"
 }
 # periodic: a target high enough for many rounds (a tet's quality that
 # depended on which rotation of it a copy holds made 1 and 2 threads part
@@ -34,6 +35,11 @@ for set in p b; do
         check "$set: clean with $t threads" $?
     done
     mesh "$tmp/${set}1.json" >"$tmp/ref"
+    if [ $set = p ]; then
+        # the target needs a pair move: the comparisons cover them
+        jq -e '.repair_pair_moves > 0' "$tmp/p1.json" >/dev/null
+        check "p: pair moves made" $?
+    fi
     for t in 2 3; do
         mesh "$tmp/$set$t.json" | cmp -s - "$tmp/ref"
         check "$set: $t threads give the bits of 1 thread" $?

@@ -281,7 +281,8 @@ static int same_result(const dl_result *a, const dl_result *b)
         && a->n_moved == b->n_moved && a->n_peeled == b->n_peeled
         && a->max_impact_used == b->max_impact_used
         && a->repair_rounds == b->repair_rounds
-        && a->repair_moves == b->repair_moves;
+        && a->repair_moves == b->repair_moves
+        && a->repair_pairs == b->repair_pairs;
 }
 
 /* threads = 1 and 3 against the reference run made with 2 threads: the
@@ -381,6 +382,40 @@ static void test_default_target(void)
         if (run_clean(x, np, &o, &b, "default target, 1 thr")) {
             CHECK(same_result(&a, &b), "default target: 1 and 2 threads "
                   "differ");
+            dl_result_free(&b);
+        }
+        dl_result_free(&a);
+    }
+    free(x);
+}
+
+/* A target this set reaches only with pair moves (two vertices of a tet
+ * moved at once, the repair's last resort in stalled rounds): the oracles
+ * and the thread check then cover them. */
+static void test_pair_moves(void)
+{
+    int32_t np = 0;
+    double *x = NULL;
+    dl_err e = {0, ""};
+    CHECK(dl_gen_points(DL_GEN_JITTERED, 6000, 0.3, 1, 3, &x, &np, &e) ==
+          DL_OK, "gen: %s", e.msg);
+    if (x == NULL)
+        return;
+    dl_result a, b;
+    dl_options o;
+    options(&o, 1, 0.2, 2);
+    o.target_dihedral = 22;
+    o.time_limit = 0;
+    if (run_clean(x, np, &o, &a, "pair moves")) {
+        CHECK(strcmp(a.repair_stop, "target") == 0, "pair moves: stopped "
+              "by %s", a.repair_stop);
+        CHECK(a.repair_pairs > 0, "pair moves: none made");
+        check_impact(x, &a, &o, "pair moves");
+        check_delaunay(&a, 1, "pair moves");
+        check_quality(x, &a, &o, 1, "pair moves");
+        o.threads = 1;
+        if (run_clean(x, np, &o, &b, "pair moves, 1 thr")) {
+            CHECK(same_result(&a, &b), "pair moves: 1 and 2 threads differ");
             dl_result_free(&b);
         }
         dl_result_free(&a);
@@ -625,6 +660,7 @@ int main(void)
     test_cancel();
     test_families();
     test_default_target();
+    test_pair_moves();
     test_good_input();
     test_box_faces();
     TEST_REPORT("test_clean");
