@@ -434,6 +434,39 @@ static int try_candidate(const repair *r, worker *w, const int32_t k[3],
     return rc;
 }
 
+/* After the removals that open a move's transaction (rc their result):
+ * does what they killed lie in zone k? If not, or if they failed, rolls
+ * the transaction back, keeping a fatal error in w->err. Returns DL_OK
+ * when the move may go on. */
+static int hole_in_zone(const repair *r, worker *w, const int32_t k[3],
+                        int rc)
+{
+    if (rc == DL_OK && !tx_in_zone(r, w, k, 0, 0)) {
+        w->zone_hit = 1;
+        rc = DL_EGEOM;
+    }
+    if (rc != DL_OK) {
+        dl_tri_rollback(w->sp.tri);
+        if (rc == DL_ENOMEM || rc == DL_EINTERNAL)
+            w->err = rc;
+    }
+    return rc;
+}
+
+/* Ends the transaction of a winning move, re-applied (rc the result):
+ * commits it, or rolls it back and records the error, as a position that
+ * won cannot be refused. Returns 1 when committed. */
+static int keep_move(const dl_engine *e, worker *w, int rc)
+{
+    if (rc != DL_OK) {
+        dl_tri_rollback(w->sp.tri);
+        w->err = rc == DL_EGEOM ? DL_EINTERNAL : rc;
+        return 0;
+    }
+    commit_tx(e, w);
+    return 1;
+}
+
 /* Not a corner of a box, where every candidate is the point itself. */
 static int movable(const dl_engine *e, int32_t i)
 {
@@ -457,16 +490,8 @@ static int improve_point(const repair *r, worker *w, const int32_t k[3],
         return 0;
     dl_tri_begin(s->tri);
     int rc = dl_space_remove(s, i, hints, NULL);
-    if (rc == DL_OK && !tx_in_zone(r, w, k, 0, 0)) {
-        w->zone_hit = 1;
-        rc = DL_EGEOM;
-    }
-    if (rc != DL_OK) {
-        dl_tri_rollback(s->tri);
-        if (rc == DL_ENOMEM || rc == DL_EINTERNAL)
-            w->err = rc;
+    if (hole_in_zone(r, w, k, rc) != DL_OK)
         return 0;
-    }
     dl_tri_mark(s->tri);
     int32_t from = dl_tri_nkilled(s->tri);
     int nrot = effort > 0 ? effort : 1;
@@ -498,12 +523,8 @@ static int improve_point(const repair *r, worker *w, const int32_t k[3],
         rc = grow_cache(w);
     if (rc == DL_OK)
         rc = log_move(r, w, i, bx);
-    if (rc != DL_OK) {
-        dl_tri_rollback(s->tri);
-        w->err = rc == DL_EGEOM ? DL_EINTERNAL : rc;
+    if (!keep_move(e, w, rc))
         return 0;
-    }
-    commit_tx(e, w);
     memcpy(e->cur + 3 * (size_t)i, bx, 3 * sizeof *bx); /* i is this block's */
     w->moves++;
     return 1;
@@ -545,16 +566,8 @@ static int improve_pair(const repair *r, worker *w, const int32_t k[3],
             rc = dl_space_remove(s, v, hints, NULL);
         if (rc == DL_OK)
             rc = grow_cache(w);
-        if (rc == DL_OK && !tx_in_zone(r, w, k, 0, 0)) {
-            w->zone_hit = 1;
-            rc = DL_EGEOM;
-        }
-        if (rc != DL_OK) {
-            dl_tri_rollback(s->tri);
-            if (rc == DL_ENOMEM || rc == DL_EINTERNAL)
-                w->err = rc;
+        if (hole_in_zone(r, w, k, rc) != DL_OK)
             continue;
-        }
         dl_tri_mark(s->tri);
         int32_t from = dl_tri_nkilled(s->tri);
         for (int b = 1; b < DL_NCAND && best < thr; b += PAIR_STEP) {
@@ -584,12 +597,8 @@ static int improve_pair(const repair *r, worker *w, const int32_t k[3],
         rc = log_move(r, w, u, bu);
     if (rc == DL_OK)
         rc = log_move(r, w, v, bv);
-    if (rc != DL_OK) {
-        dl_tri_rollback(s->tri);
-        w->err = rc == DL_EGEOM ? DL_EINTERNAL : rc;
+    if (!keep_move(e, w, rc))
         return 0;
-    }
-    commit_tx(e, w);
     memcpy(e->cur + 3 * (size_t)u, bu, sizeof bu);
     memcpy(e->cur + 3 * (size_t)v, bv, sizeof bv);
     w->moves += 2;

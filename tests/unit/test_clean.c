@@ -353,40 +353,52 @@ static void test_families(void)
     judge_family(&FAMILIES[3], 0.05, 0, 0);
 }
 
-/* Without a target and without a time limit the repair must stop by
- * itself (its progress rule, not the clock, ends it), with every oracle
- * check, and give the same bits on 1 and 2 threads: this is the path where
- * stalled rounds escalate the number of candidates. */
-static void test_default_target(void)
+/* A jittered periodic set of n points cleaned on 2 threads, to target
+ * (0: none) without a time limit: it must stop for the reason stop, pass
+ * every oracle check, and give the same result on 1 thread. Returns 1 with
+ * the result in *a (to free) when the run succeeded. */
+static int judge_run(int32_t n, uint64_t seed, double target,
+                     const char *stop, const char *label, dl_result *a)
 {
-    const family *f = &FAMILIES[0];
     int32_t np = 0;
     double *x = NULL;
     dl_err e = {0, ""};
-    CHECK(dl_gen_points(f->kind, 2000, 0.3, 1, 13, &x, &np, &e) == DL_OK,
-          "gen: %s", e.msg);
+    CHECK(dl_gen_points(DL_GEN_JITTERED, n, 0.3, 1, seed, &x, &np, &e) ==
+          DL_OK, "gen: %s", e.msg);
     if (x == NULL)
-        return;
-    dl_result a, b;
+        return 0;
+    dl_result b;
     dl_options o;
     options(&o, 1, 0.2, 2);
-    o.target_dihedral = 0;
+    o.target_dihedral = target;
     o.time_limit = 0;
-    if (run_clean(x, np, &o, &a, "default target")) {
-        CHECK(strcmp(a.repair_stop, "converged") == 0, "default target: "
-              "stopped by %s", a.repair_stop);
-        check_impact(x, &a, &o, "default target");
-        check_delaunay(&a, 0, "default target");
-        check_quality(x, &a, &o, 0, "default target");
+    int ok = run_clean(x, np, &o, a, label);
+    if (ok) {
+        CHECK(strcmp(a->repair_stop, stop) == 0, "%s: stopped by %s", label,
+              a->repair_stop);
+        check_impact(x, a, &o, label);
+        check_delaunay(a, target > 0, label);
+        check_quality(x, a, &o, target > 0, label);
+        char label1[64];
+        snprintf(label1, sizeof label1, "%s, 1 thr", label);
         o.threads = 1;
-        if (run_clean(x, np, &o, &b, "default target, 1 thr")) {
-            CHECK(same_result(&a, &b), "default target: 1 and 2 threads "
-                  "differ");
+        if (run_clean(x, np, &o, &b, label1)) {
+            CHECK(same_result(a, &b), "%s: 1 and 2 threads differ", label);
             dl_result_free(&b);
         }
-        dl_result_free(&a);
     }
     free(x);
+    return ok;
+}
+
+/* Without a target and without a time limit the repair must stop by
+ * itself (its progress rule, not the clock, ends it): this is the path
+ * where stalled rounds escalate the number of candidates. */
+static void test_default_target(void)
+{
+    dl_result a;
+    if (judge_run(2000, 13, 0, "converged", "default target", &a))
+        dl_result_free(&a);
 }
 
 /* A target this set reaches only with pair moves (two vertices of a tet
@@ -394,33 +406,11 @@ static void test_default_target(void)
  * and the thread check then cover them. */
 static void test_pair_moves(void)
 {
-    int32_t np = 0;
-    double *x = NULL;
-    dl_err e = {0, ""};
-    CHECK(dl_gen_points(DL_GEN_JITTERED, 6000, 0.3, 1, 3, &x, &np, &e) ==
-          DL_OK, "gen: %s", e.msg);
-    if (x == NULL)
-        return;
-    dl_result a, b;
-    dl_options o;
-    options(&o, 1, 0.2, 2);
-    o.target_dihedral = 22;
-    o.time_limit = 0;
-    if (run_clean(x, np, &o, &a, "pair moves")) {
-        CHECK(strcmp(a.repair_stop, "target") == 0, "pair moves: stopped "
-              "by %s", a.repair_stop);
+    dl_result a;
+    if (judge_run(6000, 3, 22, "target", "pair moves", &a)) {
         CHECK(a.repair_pairs > 0, "pair moves: none made");
-        check_impact(x, &a, &o, "pair moves");
-        check_delaunay(&a, 1, "pair moves");
-        check_quality(x, &a, &o, 1, "pair moves");
-        o.threads = 1;
-        if (run_clean(x, np, &o, &b, "pair moves, 1 thr")) {
-            CHECK(same_result(&a, &b), "pair moves: 1 and 2 threads differ");
-            dl_result_free(&b);
-        }
         dl_result_free(&a);
     }
-    free(x);
 }
 
 /* A grid is good to begin with (35 degrees), but cospherical everywhere,
