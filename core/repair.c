@@ -93,7 +93,6 @@ typedef struct repair {
     double shift;    /* this round's grid shift, in blocks */
     double thr;
     double floor;    /* the worst tet when the round began */
-    int pairs;       /* whether stalled rounds may try pair moves */
     int effort;
     bad *b;          /* this round's bad tets, by colour, block, quality */
     int32_t nbad;
@@ -730,6 +729,33 @@ static int defer(worker *w, int32_t j)
     return DL_OK;
 }
 
+/* Pair moves are the last resort: for bad tet b[j] in a stalled round,
+ * within PAIR_BAND of the worst, and without a target only while the
+ * worst is below PAIR_BELOW. */
+static int pair_worthy(const repair *r, int32_t j)
+{
+    return r->effort >= PAIR_EFFORT && r->b[j].q < r->floor + PAIR_BAND &&
+           (r->e->opt->target_dihedral > 0 || r->floor < PAIR_BELOW);
+}
+
+/* Tries the pairs of bad tet b[j]'s vertices (its periodic copies aside)
+ * until a pair move kills it; returns whether it is still alive. */
+static int repair_by_pairs(const repair *r, worker *w, const int32_t k[3],
+                           int32_t j)
+{
+    const int32_t *o = w->sp.orig, *v = r->b[j].v;
+    for (int a = 0; a < 4; a++)
+        for (int b = a + 1; b < 4; b++) {
+            int32_t pu = o[v[a]], pv = o[v[b]];
+            if (w->err != DL_OK)
+                return 1;
+            if (pu != pv && movable(r->e, pu) && movable(r->e, pv) &&
+                improve_pair(r, w, k, pu, pv, r->thr) && find_tet(w, v) < 0)
+                return 0;
+        }
+    return 1;
+}
+
 /* Bad tet b[j] on w's copy, moving points within zone k. A tet that
  * survives after its zone held a move back is deferred to the round's
  * sweep. */
@@ -759,16 +785,8 @@ static void repair_tet(repair *r, worker *w, const int32_t k[3], int32_t j)
             improve_point(r, w, k, w->sp.orig[movers[m]], r->thr, r->effort))
             /* a neighbour's move may help others and leave this one */
             alive = m >= 4 && find_tet(w, r->b[j].v) >= 0;
-    /* the last resort, in stalled rounds, for the worst tets only */
-    const int32_t *o = w->sp.orig;
-    for (int a = 0; a < 4 && alive && r->pairs && r->effort >= PAIR_EFFORT &&
-                    r->b[j].q < r->floor + PAIR_BAND && w->err == DL_OK; a++)
-        for (int b = a + 1; b < 4 && alive && w->err == DL_OK; b++) {
-            int32_t pu = o[r->b[j].v[a]], pv = o[r->b[j].v[b]];
-            if (pu != pv && movable(r->e, pu) && movable(r->e, pv) &&
-                improve_pair(r, w, k, pu, pv, r->thr))
-                alive = find_tet(w, r->b[j].v) >= 0;
-        }
+    if (alive && w->err == DL_OK && pair_worthy(r, j))
+        alive = repair_by_pairs(r, w, k, j);
     if (alive && w->zone_hit && w->err == DL_OK)
         w->err = defer(w, j);
 }
@@ -1004,7 +1022,6 @@ int dl_repair_run(dl_engine *e)
         if (target <= 0)
             thr = gmin + REPAIR_STEP;
         r.floor = gmin;
-        r.pairs = target > 0 || gmin < PAIR_BELOW;
         double before = shortfall(&r, thr, NULL), after;
         int32_t moves = 0;
         rc = run_round(&r, thr, 2 * stalled, &moves);
