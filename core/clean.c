@@ -31,6 +31,7 @@ void dl_options_default(dl_options *o)
     o->peel = 1;
     o->periodic = 0;
     o->box[0] = o->box[1] = o->box[2] = 1;
+    o->probe = 1;
 }
 
 int dl_options_validate(const dl_options *o, dl_err *err)

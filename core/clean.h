@@ -36,6 +36,11 @@ typedef struct dl_options {
                                0 keep them; ignored when periodic */
     int periodic;           /* 0 bounded (default), 1 periodic */
     double box[3];          /* periodic cell, default 1,1,1 */
+    int probe;              /* 1 (default): the repair scores a candidate by
+                               probing its insertion, and makes only those
+                               that may win; 0: makes every one (slower, the
+                               same output bit for bit: a check of the
+                               probe) */
     dl_progress_fn progress;/* may be NULL */
     void *progress_ctx;
 } dl_options;

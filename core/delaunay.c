@@ -36,6 +36,9 @@ struct dl_tri {
     int32_t last;           /* walk hint: the last tet created */
     uint32_t rng;           /* deterministic walk randomisation */
     ivec cav, bnd, fresh, star, link, inset;
+    ivec pcav, pbnd;        /* the last probe's cavities and their faces */
+    int32_t pstart[DL_PROBE_MAX + 1]; /* point k's faces: pbnd[pstart[k]..] */
+    uint32_t pguard, pnext; /* stamps of the last probe: [pguard, pnext) */
     int64_t *ekey;          /* edge hash for gluing new tets */
     int32_t *eval;
     int32_t ecap;
@@ -54,6 +57,19 @@ struct dl_tri {
 };
 
 /* ---------- small helpers ---------- */
+
+/* The first of n fresh stamps (t->stamp + 1 .. + n, none held by a slot
+ * yet). Before the counter would wrap, every mark is cleared, so that an old
+ * mark is never taken for a new one. */
+static uint32_t stamps(dl_tri *t, uint32_t n)
+{
+    if (t->stamp > UINT32_MAX - n - 1) {
+        memset(t->mark, 0, (size_t)t->cap_t * sizeof *t->mark);
+        t->stamp = 0;
+    }
+    t->stamp += n;
+    return t->stamp - n + 1;
+}
 
 static inline int ivec_push(ivec *v, int32_t x)
 {
@@ -119,7 +135,7 @@ void dl_tri_free(dl_tri *t)
     free(t->bmark);
     free(t->tx_pxyz);
     ivec *vs[] = {&t->cav, &t->bnd, &t->fresh, &t->star, &t->link,
-                  &t->inset, &t->eused, &t->tx_created, &t->tx_killed,
+                  &t->inset, &t->pcav, &t->pbnd, &t->eused, &t->tx_created, &t->tx_killed,
                   &t->tx_kdata, &t->tx_nlog, &t->tx_pid};
     for (size_t i = 0; i < sizeof vs / sizeof vs[0]; i++)
         ivec_free(vs[i]);
@@ -475,6 +491,42 @@ static int glue_fresh(dl_tri *t)
 
 /* ---------- insertion ---------- */
 
+/* The cavity of p: the tets in conflict with it, by flood from c (one of
+ * them), appended to cav, and the faces on its boundary, as 4s+i, appended
+ * to bnd; reached tets are stamped in (in the cavity) or in + 1. guard != 0
+ * (a probe): reaching a tet stamped since guard, by an earlier cavity of the
+ * probe, stops the flood with 1, as the insertions may then interact. */
+static int grow_cavity(dl_tri *t, int32_t c, const double *p, uint32_t in,
+                       uint32_t guard, ivec *cav, ivec *bnd)
+{
+    uint32_t out = in + 1;
+    t->mark[c] = in;
+    if (ivec_push(cav, c) != DL_OK)
+        return DL_ENOMEM;
+    for (int32_t k = cav->n - 1; k < cav->n; k++) {
+        int32_t s = cav->a[k];
+        for (int i = 0; i < 4; i++) {
+            int32_t n = t->nbr[4 * (size_t)s + i] >> 2;
+            uint32_t m = t->mark[n];
+            if (m == in)
+                continue;
+            if (guard != 0 && m != out && m - guard < in - guard)
+                return 1;
+            int rc;
+            if (m != out && in_conflict(t, n, p)) {
+                t->mark[n] = in;
+                rc = ivec_push(cav, n);
+            } else {
+                t->mark[n] = out;
+                rc = ivec_push(bnd, 4 * s + i);
+            }
+            if (rc != DL_OK)
+                return rc;
+        }
+    }
+    return DL_OK;
+}
+
 /* Bowyer-Watson insertion of vertex v (coordinates already in xyz). */
 static int insert_vertex(dl_tri *t, int32_t v, int32_t hint)
 {
@@ -482,37 +534,16 @@ static int insert_vertex(dl_tri *t, int32_t v, int32_t hint)
     int32_t c = locate(t, p, hint);
     if (!in_conflict(t, c, p))
         return DL_EGEOM; /* p coincides with a vertex */
-    t->stamp += 2;
-    uint32_t in = t->stamp, out = t->stamp + 1;
     t->cav.n = t->bnd.n = t->fresh.n = 0;
-    t->mark[c] = in;
-    if (ivec_push(&t->cav, c) != DL_OK)
-        return DL_ENOMEM;
-    for (int32_t k = 0; k < t->cav.n; k++) {
-        int32_t s = t->cav.a[k];
-        for (int i = 0; i < 4; i++) {
-            int32_t n = t->nbr[4 * (size_t)s + i] >> 2;
-            if (t->mark[n] == in)
-                continue;
-            int rc;
-            if (t->mark[n] != out && in_conflict(t, n, p)) {
-                t->mark[n] = in;
-                rc = ivec_push(&t->cav, n);
-            } else {
-                t->mark[n] = out;
-                rc = ivec_push(&t->bnd, 4 * s + i);
-            }
-            if (rc != DL_OK)
-                return rc;
-        }
-    }
+    int rc = grow_cavity(t, c, p, stamps(t, 2), 0, &t->cav, &t->bnd);
+    if (rc != DL_OK)
+        return rc;
     for (int32_t k = 0; k < t->bnd.n; k++) {
         int32_t f = t->bnd.a[k], s = f >> 2, i = f & 3, ns;
         const int32_t *sv = t->tet + 4 * (size_t)s;
         int32_t a = sv[DL_FACE[i][0]], b = sv[DL_FACE[i][1]],
                 cc = sv[DL_FACE[i][2]];
-        int rc = tet_new(t, a, cc, b, v, &ns);
-        if (rc != DL_OK)
+        if ((rc = tet_new(t, a, cc, b, v, &ns)) != DL_OK)
             return rc;
         /* tet_new may have moved the arrays; outer is read afterwards */
         int32_t outer = t->nbr[(size_t)f];
@@ -524,13 +555,60 @@ static int insert_vertex(dl_tri *t, int32_t v, int32_t hint)
     for (int32_t k = 0; k < t->cav.n; k++)
         if (tet_kill(t, t->cav.a[k]) != DL_OK)
             return DL_ENOMEM;
-    int rc = glue_fresh(t);
-    if (rc != DL_OK)
+    if ((rc = glue_fresh(t)) != DL_OK)
         return rc;
     for (int32_t k = 0; k < t->fresh.n; k++)
         set_vtet(t, t->fresh.a[k]);
     t->last = t->fresh.a[0];
     return DL_OK;
+}
+
+/* ---------- probing an insertion ---------- */
+
+int dl_tri_probe(dl_tri *t, int m, const double *p, const int32_t *hint)
+{
+    uint32_t guard = stamps(t, 2 * (uint32_t)m);
+    t->pcav.n = t->pbnd.n = 0;
+    t->pstart[0] = 0;
+    t->pguard = t->pnext = guard;
+    for (int k = 0; k < m; k++) {
+        const double *x = p + 3 * k;
+        int32_t c = locate(t, x, hint[k]);
+        if (!in_conflict(t, c, x))
+            return DL_EGEOM;
+        if (t->mark[c] - guard < t->pnext - guard)
+            return 0; /* in or next to an earlier cavity */
+        t->pnext += 2;
+        int rc = grow_cavity(t, c, x, t->pnext - 2, guard, &t->pcav,
+                             &t->pbnd);
+        if (rc != DL_OK)
+            return rc == 1 ? 0 : rc;
+        t->pstart[k + 1] = t->pbnd.n;
+    }
+    return 1;
+}
+
+int32_t dl_tri_probe_dead(const dl_tri *t, const int32_t **slots)
+{
+    *slots = t->pcav.a;
+    return t->pcav.n;
+}
+
+const int32_t *dl_tri_probe_faces(const dl_tri *t, int k, int32_t *n)
+{
+    *n = t->pstart[k + 1] - t->pstart[k];
+    return t->pbnd.a + t->pstart[k];
+}
+
+int dl_tri_probe_hit(const dl_tri *t, int32_t s)
+{
+    uint32_t d = t->mark[s] - t->pguard;
+    return d < t->pnext - t->pguard && (d & 1) == 0;
+}
+
+int dl_tri_fresh(const dl_tri *t, int32_t s)
+{
+    return t->in_tx && t->born[s] == t->tx_id;
 }
 
 /* ---------- building ---------- */

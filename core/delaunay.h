@@ -89,6 +89,27 @@ int32_t dl_tri_nkilled(const dl_tri *t);
 const int32_t *dl_tri_killed_tet(const dl_tri *t, int32_t k);
 int32_t dl_tri_killed_slot(const dl_tri *t, int32_t k);
 
+/* Probing insertions without making them, to score candidate positions:
+ * what inserting removed vertices at p[3k..] (k < m <= DL_PROBE_MAX, in
+ * that order, walking from hint[k]) would destroy and create, found with t
+ * unchanged but for scratch marks. The result is exact when the insertions
+ * do not interact (no tet conflicts with two points, no cavity borders
+ * another), which is always so for one point: the insertions then destroy
+ * each cavity and stand a new tet on each of its boundary faces. Returns 1
+ * then; 0 when they may interact (insert for real to know); DL_EGEOM when a
+ * point coincides with a vertex. [fails: oom|geom] */
+#define DL_PROBE_MAX 8
+int dl_tri_probe(dl_tri *t, int m, const double *p, const int32_t *hint);
+/* After a probe that returned 1, until t changes: the slots of the tets the
+ * insertions would destroy (returns their count); the faces point k's new
+ * tets would stand on, as 4s+i (face i of destroyed tet s; the new tet is
+ * that face and the point); is slot s among the destroyed? */
+int32_t dl_tri_probe_dead(const dl_tri *t, const int32_t **slots);
+const int32_t *dl_tri_probe_faces(const dl_tri *t, int k, int32_t *n);
+int dl_tri_probe_hit(const dl_tri *t, int32_t s);
+/* Was slot s created in the open transaction? [fails: none] */
+int dl_tri_fresh(const dl_tri *t, int32_t s);
+
 /* Checks the invariants: neighbour symmetry, face agreement, positive
  * orientation of finite tets, vertex-tet map; with full != 0 also local
  * Delaunay of every interior face. The message names the first violation.

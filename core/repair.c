@@ -73,6 +73,10 @@ typedef struct worker {
     int zone_hit;    /* a candidate of the current tet was outside its zone */
     int32_t *late;   /* tets that only their zone kept from moving */
     int32_t nlate, caplate;
+    double hole_lo;  /* at a move's savepoint: the worst tet it destroyed */
+    int32_t *hole;   /* the tets it created so far, alive */
+    double *hole_q;  /* and their quality */
+    int32_t nhole, caphole, caphole_q;
     int err;
 } worker;
 
@@ -245,21 +249,30 @@ static void grid_init(repair *r)
  * the hull through bad tets; a tet counts as skin when it has a hull face or
  * all four of its vertices are skin vertices. */
 
-/* Has tet t a hull face that can grow skin? On a box face whose points
- * are pinned to it (e->fix) no skin grows: those tets are the repair's. */
+/* Can hull face f (its vertices; the tet beyond it is infinite) grow skin?
+ * On a box face whose points are pinned to it (e->fix) no skin grows: those
+ * tets are the repair's. */
+static int skin_face(const dl_engine *e, const int32_t f[3])
+{
+    return e->fix == NULL || e->fix[f[0]] == 0 || e->fix[f[1]] == 0 ||
+           e->fix[f[2]] == 0;
+}
+
+static int infinite(const int32_t *v)
+{
+    return v[0] == DL_VINF || v[1] == DL_VINF || v[2] == DL_VINF ||
+           v[3] == DL_VINF;
+}
+
+/* Has tet t a hull face that can grow skin? */
 static int hull_face(const dl_engine *e, const dl_space *s, int32_t t)
 {
     const int32_t *tv = dl_tri_tets(s->tri), *nb = dl_tri_nbrs(s->tri);
+    const int32_t *v = tv + 4 * (size_t)t;
     for (int i = 0; i < 4; i++) {
-        const int32_t *m = tv + (nb[4 * (size_t)t + i] & ~3);
-        if (m[0] != DL_VINF && m[1] != DL_VINF && m[2] != DL_VINF &&
-            m[3] != DL_VINF)
-            continue;
-        if (e->fix == NULL)
+        int32_t f[3] = {v[DL_FACE[i][0]], v[DL_FACE[i][1]], v[DL_FACE[i][2]]};
+        if (infinite(tv + (nb[4 * (size_t)t + i] & ~3)) && skin_face(e, f))
             return 1;
-        for (int j = 0; j < 4; j++)
-            if (j != i && e->fix[tv[4 * (size_t)t + j]] == 0)
-                return 1;
     }
     return 0;
 }
@@ -277,6 +290,26 @@ static double slot_quality(const dl_engine *e, const dl_space *s, int32_t t)
     if (!dl_space_kept(s, t) || (e->skin != NULL && in_skin(e, s, t)))
         return 90.0;
     return dl_space_min_dihedral(s, t);
+}
+
+/* slot_quality of the tet an insertion would create on face f (4s+i) with
+ * apex at `at`, as a probe gives it, when the probe's cavity is finite: the
+ * new tet is then finite too, and its one face that can lie on the hull is
+ * f. */
+static double new_tet_quality(const dl_engine *e, const dl_space *s,
+                              int32_t f, int32_t apex, const double at[3])
+{
+    const int32_t *tv = dl_tri_tets(s->tri), *nb = dl_tri_nbrs(s->tri);
+    const int32_t *sv = tv + (f & ~3), *face = DL_FACE[f & 3];
+    int32_t v[4] = {sv[face[0]], sv[face[1]], sv[face[2]], apex};
+    if (s->periodic && v[0] >= s->n && v[1] >= s->n && v[2] >= s->n &&
+        apex >= s->n)
+        return 90.0; /* not kept */
+    if (e->skin != NULL &&
+        ((e->skin[v[0]] && e->skin[v[1]] && e->skin[v[2]] && e->skin[apex]) ||
+         (infinite(tv + (nb[f] & ~3)) && skin_face(e, v))))
+        return 90.0;
+    return dl_space_min_dihedral_of(s, v, apex, at);
 }
 
 static int mark_skin(dl_engine *e, double thr)
@@ -404,6 +437,74 @@ static int log_move(const repair *r, worker *w, int32_t i,
     return DL_OK;
 }
 
+/* At a move's savepoint, after its removals: what tx_score would find
+ * again for every candidate, kept for the probes (the worst pre-existing
+ * tet destroyed so far, and the live tets created so far with their
+ * quality). */
+static int open_hole(const repair *r, worker *w)
+{
+    const dl_tri *t = w->sp.tri;
+    const int32_t *c = dl_tri_created(t), *tv = dl_tri_tets(t);
+    w->hole_lo = 90;
+    for (int32_t k = 0; k < dl_tri_nkilled(t); k++)
+        if (dl_tri_killed_tet(t, k) != NULL)
+            w->hole_lo = fmin(w->hole_lo, w->q[dl_tri_killed_slot(t, k)]);
+    w->nhole = 0;
+    for (int32_t k = 0; k < dl_tri_ncreated(t); k++) {
+        if (tv[4 * (size_t)c[k]] == DL_DEAD)
+            continue;
+        int32_t *h = room(w->hole, &w->caphole, w->nhole, sizeof *h);
+        if (h == NULL)
+            return DL_ENOMEM;
+        w->hole = h;
+        double *q = room(w->hole_q, &w->caphole_q, w->nhole, sizeof *q);
+        if (q == NULL)
+            return DL_ENOMEM;
+        w->hole_q = q;
+        w->hole[w->nhole] = c[k];
+        w->hole_q[w->nhole++] = slot_quality(r->e, &w->sp, c[k]);
+    }
+    return DL_OK;
+}
+
+/* Does candidate x for point i lose against best, as tx_score would find
+ * if it were inserted? Answered by a probe, which changes nothing: most
+ * candidates lose, and building and undoing their tets cost more than
+ * finding them. 0 when the probe cannot tell (or x might win): the
+ * candidate is then inserted for real, which decides. */
+static int probe_loses(const repair *r, worker *w, int32_t i,
+                       const double x[3], const int32_t *hints, double best)
+{
+    dl_space *s = &w->sp;
+    const dl_tri *t = s->tri;
+    int32_t ids[DL_MAX_COPIES];
+    double at[3 * DL_MAX_COPIES];
+    int m = dl_space_probe(s, i, x, hints, ids, at);
+    if (m <= 0)
+        return 0;
+    const int32_t *dead, *tv = dl_tri_tets(t);
+    int32_t ndead = dl_tri_probe_dead(t, &dead);
+    double lo = w->hole_lo;
+    for (int32_t k = 0; k < ndead; k++) {
+        if (infinite(tv + 4 * (size_t)dead[k]))
+            return 0; /* the hull changes: new_tet_quality cannot tell skin */
+        if (!dl_tri_fresh(t, dead[k]))
+            lo = fmin(lo, w->q[dead[k]]);
+    }
+    double bar = fmax(best, lo + 1e-9);
+    for (int32_t k = 0; k < w->nhole; k++)
+        if (w->hole_q[k] <= bar && !dl_tri_probe_hit(t, w->hole[k]))
+            return 1;
+    for (int k = 0; k < m; k++) {
+        int32_t nf;
+        const int32_t *f = dl_tri_probe_faces(t, k, &nf);
+        for (int32_t j = 0; j < nf; j++)
+            if (new_tet_quality(r->e, s, f[j], ids[k], at + 3 * k) <= bar)
+                return 1;
+    }
+    return 0;
+}
+
 /* Scores candidate x for point i from the savepoint after its removal;
  * keeps it in *best/bx when it improves on what it destroys and on the best
  * so far, and when what it changes lies in zone k (kills from the from-th
@@ -415,6 +516,8 @@ static int try_candidate(const repair *r, worker *w, const int32_t k[3],
 {
     dl_space *s = &w->sp;
     double lo, hi;
+    if (r->e->opt->probe && probe_loses(r, w, i, x, hints, *best))
+        return DL_OK;
     int rc = dl_space_insert(s, i, x, hints, NULL);
     if (rc == DL_OK && (rc = grow_cache(w)) == DL_OK) {
         tx_score(r, w, *best, &lo, &hi);
@@ -493,6 +596,11 @@ static int improve_point(const repair *r, worker *w, const int32_t k[3],
         return 0;
     dl_tri_mark(s->tri);
     int32_t from = dl_tri_nkilled(s->tri);
+    if ((rc = open_hole(r, w)) != DL_OK) {
+        dl_tri_rollback(s->tri);
+        w->err = rc;
+        return 0;
+    }
     int nrot = effort > 0 ? effort : 1;
     int step = effort > 0 ? 1 : DL_NCAND / REPAIR_CAND;
     for (int rot_k = 0; rot_k < nrot && best < thr; rot_k++) {
@@ -569,6 +677,11 @@ static int improve_pair(const repair *r, worker *w, const int32_t k[3],
             continue;
         dl_tri_mark(s->tri);
         int32_t from = dl_tri_nkilled(s->tri);
+        if ((rc = open_hole(r, w)) != DL_OK) {
+            dl_tri_rollback(s->tri);
+            w->err = rc;
+            break;
+        }
         for (int b = 1; b < DL_NCAND && best < thr; b += PAIR_STEP) {
             double xv[3], was = best;
             dl_engine_candidate(e, v, rv, r->cand[b], xv);
@@ -984,6 +1097,8 @@ static void workers_free(repair *r)
         free(r->w[k].q);
         free(r->w[k].log);
         free(r->w[k].late);
+        free(r->w[k].hole);
+        free(r->w[k].hole_q);
     }
     free(r->w);
     free(r->last);

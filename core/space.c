@@ -151,15 +151,23 @@ void dl_space_sort_tet(int32_t v[4])
 
 double dl_space_min_dihedral(const dl_space *s, int32_t t)
 {
+    return dl_space_min_dihedral_of(s, dl_tri_tets(s->tri) + 4 * (size_t)t,
+                                    DL_DEAD, NULL);
+}
+
+double dl_space_min_dihedral_of(const dl_space *s, const int32_t tv[4],
+                                int32_t apex, const double at[3])
+{
     /* in ascending vertex order: the rounding then depends on the tet, not
      * on which of its rotations its slot holds (copies of the
      * triangulation made by different moves hold different ones) */
     int32_t v[4];
-    memcpy(v, dl_tri_tets(s->tri) + 4 * (size_t)t, sizeof v);
+    memcpy(v, tv, sizeof v);
     dl_space_sort_tet(v);
-    const double *x = dl_tri_xyz(s->tri);
-    return dl_tet_min_dihedral(x + 3 * (size_t)v[0], x + 3 * (size_t)v[1],
-                               x + 3 * (size_t)v[2], x + 3 * (size_t)v[3]);
+    const double *x = dl_tri_xyz(s->tri), *q[4];
+    for (int k = 0; k < 4; k++)
+        q[k] = v[k] == apex ? at : x + 3 * (size_t)v[k];
+    return dl_tet_min_dihedral(q[0], q[1], q[2], q[3]);
 }
 
 /* Circumcentre and squared radius in floating point (for the margin test,
@@ -369,6 +377,16 @@ int dl_space_remove(dl_space *s, int32_t i, int32_t hints[DL_MAX_COPIES],
     return rc;
 }
 
+_Static_assert(DL_MAX_COPIES <= DL_PROBE_MAX, "a probe takes every copy");
+
+/* Where copy v of a point at p goes: p plus v's offset. */
+static void copy_at(const dl_space *s, int32_t v, const double p[3],
+                    double c[3])
+{
+    for (int j = 0; j < 3; j++)
+        c[j] = p[j] + s->off[3 * (size_t)v + j] * s->box[j];
+}
+
 int dl_space_insert(dl_space *s, int32_t i, const double p[3],
                     const int32_t hints[DL_MAX_COPIES], dl_err *err)
 {
@@ -377,11 +395,25 @@ int dl_space_insert(dl_space *s, int32_t i, const double p[3],
          k++) {
         int32_t v = s->clist[k];
         double c[3];
-        for (int j = 0; j < 3; j++)
-            c[j] = p[j] + s->off[3 * (size_t)v + j] * s->box[j];
+        copy_at(s, v, p, c);
         rc = dl_tri_insert(s->tri, v, c, hints[1 + k - s->cstart[i]], err);
     }
     return rc;
+}
+
+int dl_space_probe(dl_space *s, int32_t i, const double p[3],
+                   const int32_t hints[DL_MAX_COPIES],
+                   int32_t ids[DL_MAX_COPIES], double at[3 * DL_MAX_COPIES])
+{
+    int m = 1 + s->cstart[i + 1] - s->cstart[i];
+    ids[0] = i;
+    memcpy(at, p, 3 * sizeof *p);
+    for (int k = 1; k < m; k++) {
+        ids[k] = s->clist[s->cstart[i] + k - 1];
+        copy_at(s, ids[k], p, at + 3 * k);
+    }
+    int rc = dl_tri_probe(s->tri, m, at, hints);
+    return rc == 1 ? m : rc;
 }
 
 int dl_space_move(dl_space *s, int32_t i, const double p[3], dl_err *err)

@@ -58,6 +58,10 @@ void dl_space_sort_tet(int32_t v[4]);
  * current positions; the same bits whichever rotation of the tet the slot
  * holds. [fails: none] */
 double dl_space_min_dihedral(const dl_space *s, int32_t t);
+/* The same for the tet with vertices tv, vertex apex read at `at` instead
+ * of its place in the triangulation (a tet an insertion would create). */
+double dl_space_min_dihedral_of(const dl_space *s, const int32_t tv[4],
+                                int32_t apex, const double at[3]);
 
 /* A copy of s with a triangulation of its own (a deep copy) that borrows
  * everything else from s, which must outlive it; for a thread that moves
@@ -81,6 +85,15 @@ int dl_space_remove(dl_space *s, int32_t i, int32_t hints[DL_MAX_COPIES],
                     dl_err *err);
 int dl_space_insert(dl_space *s, int32_t i, const double p[3],
                     const int32_t hints[DL_MAX_COPIES], dl_err *err);
+
+/* Probes (dl_tri_probe) the insertion of removed point i at p and of its
+ * copies at their offsets, without making it: returns the number m of
+ * vertices probed (ids[k] placed at at[3k..], point k of the probe) when
+ * the probe is exact, 0 when the insertion must be made to be known,
+ * DL_EGEOM when a vertex would coincide with another. [fails: oom|geom] */
+int dl_space_probe(dl_space *s, int32_t i, const double p[3],
+                   const int32_t hints[DL_MAX_COPIES],
+                   int32_t ids[DL_MAX_COPIES], double at[3 * DL_MAX_COPIES]);
 
 /* Moves point i (and its copies) to p. DL_EGEOM, with nothing changed
  * beyond what a transaction can roll back, when a vertex cannot be moved.

@@ -515,6 +515,54 @@ static void test_box_faces(void)
     free(x);
 }
 
+/* The probe is only a faster way to the same decisions: with it turned
+ * off (every candidate inserted and undone) the output must be the same,
+ * bit for bit. Bounded sets move their hull and skin (and this one makes a
+ * pair move), periodic ones probe several copies at once, box faces pin
+ * points to hull planes. */
+static void test_probe_same(void)
+{
+    static const struct {
+        dl_gen_kind kind;
+        int periodic, n;
+        double target;
+        const char *name;
+    } sets[] = {
+        {DL_GEN_JITTERED, 0, 3000, 0, "jittered bounded"},
+        {DL_GEN_JITTERED, 1, 2000, 25, "jittered periodic"},
+        {DL_GEN_BOX, 0, 1331, TARGET, "box faces"},
+    };
+    for (size_t k = 0; k < sizeof sets / sizeof sets[0]; k++) {
+        int32_t np = 0;
+        double *x = NULL;
+        dl_err e = {0, ""};
+        CHECK(dl_gen_points(sets[k].kind, sets[k].n, 0.3, sets[k].periodic,
+                            11, &x, &np, &e) == DL_OK, "gen: %s", e.msg);
+        dl_options o;
+        dl_result with, without;
+        options(&o, sets[k].periodic, 0.2, 2);
+        o.target_dihedral = sets[k].target;
+        o.time_limit = 0;
+        char label[64];
+        snprintf(label, sizeof label, "%s, probe", sets[k].name);
+        int ok = run_clean(x, np, &o, &with, label);
+        o.probe = 0;
+        snprintf(label, sizeof label, "%s, no probe", sets[k].name);
+        if (ok && run_clean(x, np, &o, &without, label)) {
+            CHECK(with.repair_moves > 0, "%s: the repair made no move",
+                  sets[k].name);
+            CHECK(k != 0 || with.repair_pairs > 0, "%s: no pair move",
+                  sets[k].name);
+            CHECK(same_result(&with, &without), "%s: the output differs "
+                  "without the probe", sets[k].name);
+            dl_result_free(&without);
+        }
+        if (ok)
+            dl_result_free(&with);
+        free(x);
+    }
+}
+
 /* ---- bad inputs ---- */
 
 /* what: the case; needle: a word the message must contain (the reason). */
@@ -653,5 +701,6 @@ int main(void)
     test_pair_moves();
     test_good_input();
     test_box_faces();
+    test_probe_same();
     TEST_REPORT("test_clean");
 }

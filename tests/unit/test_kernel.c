@@ -3,7 +3,8 @@
  * uniqueness: with symbolic perturbation the Delaunay triangulation of a
  * point set is unique, so after any sequence of moves the tets must be
  * exactly those of a fresh build of the final points. Rollback must restore
- * the previous state slot for slot. */
+ * the previous state slot for slot. A probe must change nothing, and when it
+ * claims to be exact it must name exactly what the insertion then does. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -168,6 +169,149 @@ static void test_moves(int32_t n, int grid, int nmoves)
     free(p);
 }
 
+static int cmp_i32(const void *a, const void *b)
+{
+    int32_t x = *(const int32_t *)a, y = *(const int32_t *)b;
+    return (x > y) - (x < y);
+}
+
+static void sort_quad(int32_t v[4])
+{
+    for (int i = 0; i < 4; i++)
+        for (int j = i + 1; j < 4; j++)
+            if (v[j] < v[i]) {
+                int32_t y = v[i]; v[i] = v[j]; v[j] = y;
+            }
+}
+
+/* What the last probe (of m points ids[k]) said, as sorted lists: the
+ * destroyed slots, and the new tets as sorted quadruples. */
+static int probe_lists(const dl_tri *t, int m, const int32_t *ids,
+                       int32_t **dead, quad **fresh, int32_t *nfresh)
+{
+    const int32_t *d, *tv = dl_tri_tets(t);
+    int32_t nd = dl_tri_probe_dead(t, &d), nf = 0;
+    *dead = malloc((size_t)(nd + 1) * sizeof **dead);
+    memcpy(*dead, d, (size_t)nd * sizeof *d);
+    qsort(*dead, (size_t)nd, sizeof **dead, cmp_i32);
+    for (int k = 0; k < m; k++) {
+        int32_t n;
+        dl_tri_probe_faces(t, k, &n);
+        nf += n;
+    }
+    *fresh = malloc((size_t)(nf + 1) * sizeof **fresh);
+    nf = 0;
+    for (int k = 0; k < m; k++) {
+        int32_t n;
+        const int32_t *f = dl_tri_probe_faces(t, k, &n);
+        for (int32_t j = 0; j < n; j++) {
+            const int32_t *sv = tv + (f[j] & ~3), *fi = DL_FACE[f[j] & 3];
+            quad q = {{sv[fi[0]], sv[fi[1]], sv[fi[2]], ids[k]}};
+            sort_quad(q.v);
+            (*fresh)[nf++] = q;
+        }
+    }
+    qsort(*fresh, (size_t)nf, sizeof **fresh, cmp_quad);
+    *nfresh = nf;
+    return nd;
+}
+
+/* The same lists from the transaction log, after the real insertions:
+ * kills from the kill0-th on, creations from the made0-th on. */
+static int real_lists(const dl_tri *t, int32_t kill0, int32_t made0,
+                      int32_t **dead, quad **fresh, int32_t *nfresh)
+{
+    int32_t nd = dl_tri_nkilled(t) - kill0, nf = 0;
+    const int32_t *c = dl_tri_created(t), *tv = dl_tri_tets(t);
+    *dead = malloc((size_t)(nd + 1) * sizeof **dead);
+    for (int32_t k = 0; k < nd; k++)
+        (*dead)[k] = dl_tri_killed_slot(t, kill0 + k);
+    qsort(*dead, (size_t)nd, sizeof **dead, cmp_i32);
+    *fresh = malloc((size_t)(dl_tri_ncreated(t) - made0 + 1) *
+                    sizeof **fresh);
+    for (int32_t k = made0; k < dl_tri_ncreated(t); k++) {
+        const int32_t *v = tv + 4 * (size_t)c[k];
+        if (v[0] == DL_DEAD)
+            continue;
+        quad q;
+        memcpy(q.v, v, sizeof q.v);
+        sort_quad(q.v);
+        (*fresh)[nf++] = q;
+    }
+    qsort(*fresh, (size_t)nf, sizeof **fresh, cmp_quad);
+    *nfresh = nf;
+    return nd;
+}
+
+/* Remove one vertex (or two: m = 2, the second a near or a far one), then
+ * probe positions for them and compare with inserting them for real. */
+static void test_probe(int32_t n, int grid, int ntries, int min_exact)
+{
+    double *p = random_points(n, 77 + (uint64_t)n, grid);
+    dl_err err = {0};
+    dl_tri *t = dl_tri_new(&err);
+    CHECK(dl_tri_build(t, p, n, 3, &err) == DL_OK, "build: %s", err.msg);
+    uint64_t s = 9;
+    int exact = 0, unsure = 0, same = 1, still = 1;
+    double h = grid ? 0.3 : 0.3 / cbrt((double)n);
+    for (int a = 0; a < ntries; a++) {
+        int m = 1 + a % 2;
+        int32_t ids[2], hint[2];
+        ids[0] = (int32_t)(dl_order_rand(&s) % (uint64_t)n);
+        ids[1] = (ids[0] + (a % 4 == 1 ? 1 : n / 2)) % n; /* near or far */
+        dl_tri_begin(t);
+        int rc = DL_OK;
+        for (int k = 0; k < m && rc == DL_OK; k++)
+            rc = dl_tri_remove(t, ids[k], &hint[k], NULL);
+        if (rc != DL_OK) {
+            dl_tri_rollback(t);
+            continue;
+        }
+        dl_tri_mark(t);
+        double x[6];
+        for (int k = 0; k < m; k++)
+            for (int j = 0; j < 3; j++)
+                x[3 * k + j] = p[3 * ids[k] + j] + h * (2 * urand(&s) - 1);
+        int32_t *before, *after;
+        size_t nb = snapshot(t, &before);
+        int pr = dl_tri_probe(t, m, x, hint);
+        size_t na = snapshot(t, &after);
+        still &= na == nb && memcmp(before, after, na * sizeof *after) == 0;
+        free(before);
+        free(after);
+        int32_t *pd = NULL, *rd = NULL, npf = 0, nrf = 0, npd = 0, nrd;
+        quad *pf = NULL, *rf = NULL;
+        if (pr == 1)
+            npd = probe_lists(t, m, ids, &pd, &pf, &npf);
+        int32_t kill0 = dl_tri_nkilled(t), made0 = dl_tri_ncreated(t);
+        rc = DL_OK;
+        for (int k = 0; k < m && rc == DL_OK; k++)
+            rc = dl_tri_insert(t, ids[k], x + 3 * k, hint[k], NULL);
+        if (pr == 1 && rc == DL_OK) {
+            exact++;
+            nrd = real_lists(t, kill0, made0, &rd, &rf, &nrf);
+            same &= npd == nrd && npf == nrf &&
+                    memcmp(pd, rd, (size_t)npd * sizeof *pd) == 0 &&
+                    memcmp(pf, rf, (size_t)npf * sizeof *pf) == 0;
+        } else if (pr == 0) {
+            unsure++;
+        }
+        free(pd);
+        free(rd);
+        free(pf);
+        free(rf);
+        dl_tri_rollback(t);
+    }
+    CHECK(still, "probes change nothing (n=%d grid=%d)", (int)n, grid);
+    CHECK(same, "exact probes name what the insertion does (n=%d grid=%d, "
+          "%d exact)", (int)n, grid, exact);
+    CHECK(exact >= min_exact && unsure > 0, "probes: %d exact, %d unsure "
+          "of %d (n=%d grid=%d)", exact, unsure, ntries, (int)n, grid);
+    CHECK(dl_tri_check(t, 1, &err) == DL_OK, "after probes: %s", err.msg);
+    dl_tri_free(t);
+    free(p);
+}
+
 int main(void)
 {
     test_build(4, 0);
@@ -179,5 +323,8 @@ int main(void)
     test_moves(200, 0, 600);
     test_moves(3000, 0, 1500);
     test_moves(125, 1, 300);
+    test_probe(300, 0, 400, 200);
+    test_probe(3000, 0, 600, 450);
+    test_probe(216, 1, 300, 100);
     TEST_REPORT("test_kernel");
 }
