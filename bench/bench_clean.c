@@ -2,11 +2,13 @@
  * TetGen's plain Delaunay of the same points, measured in the same run.
  * Usage: bench_clean FAMILY {periodic|bounded} N [--target D]
  *        [--time-limit S] [--threads T] [--max-impact F] [--seed S]
- *        [--tg-repeat R] [--tsv] [--header]
+ *        [--tg-repeat R] [--no-probe] [--tsv] [--header]
  * FAMILY: jittered (jitter 0.3 cell) or poisson (or grid, uniform).
  * TetGen has no periodic mode, so for periodic sets the reference is TetGen's
  * plain (bounded) Delaunay of the same N points: the same work as the bulk
- * Delaunay a periodic engine has to beat, without the copies.
+ * Delaunay a periodic engine has to beat, without the copies. --no-probe
+ * makes the repair insert every candidate (dl_options.probe = 0): the same
+ * output, for the probe's own speed-up.
  * Each measurement runs in its own forked child, so that its peak RSS
  * (VmHWM read right after dl_clean returns, else wait4's ru_maxrss) is that
  * computation's alone; results come back through a pipe. For bounded sets
@@ -141,6 +143,8 @@ static int parse_args(int argc, char **argv, args *a)
             a->tsv = 1;
         else if (strcmp(argv[i], "--header") == 0)
             a->header = 1;
+        else if (strcmp(argv[i], "--no-probe") == 0)
+            a->opt.probe = 0;
         else if (strncmp(argv[i], "--", 2) == 0) {
             if (parse_option(a, argv[i], i + 1 < argc ? argv[i + 1] : NULL))
                 return -1;
