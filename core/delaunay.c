@@ -926,7 +926,7 @@ static int mark_hole_boundary(dl_tri *t, int32_t v)
         hkey[h] = key;
         hval[h] = k;
     }
-    L->stamp += 2;
+    stamps(L, 2); /* L->stamp is now a mark no local tet holds */
     t->inset.n = 0;
     int32_t found = 0;
     for (int32_t ls = 0; ls < L->ns; ls++) {
@@ -1009,7 +1009,7 @@ static int glue_hole(dl_tri *t)
             }
         }
     }
-    L->stamp += 2; /* the marks were overwritten by indices */
+    stamps(L, 2); /* the marks were overwritten by indices */
     return DL_OK;
 }
 
