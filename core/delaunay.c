@@ -135,8 +135,8 @@ void dl_tri_free(dl_tri *t)
     free(t->bmark);
     free(t->tx_pxyz);
     ivec *vs[] = {&t->cav, &t->bnd, &t->fresh, &t->star, &t->link,
-                  &t->inset, &t->pcav, &t->pbnd, &t->eused, &t->tx_created, &t->tx_killed,
-                  &t->tx_kdata, &t->tx_nlog, &t->tx_pid};
+                  &t->inset, &t->pcav, &t->pbnd, &t->eused, &t->tx_created,
+                  &t->tx_killed, &t->tx_kdata, &t->tx_nlog, &t->tx_pid};
     for (size_t i = 0; i < sizeof vs / sizeof vs[0]; i++)
         ivec_free(vs[i]);
     dl_tri_free(t->local);

@@ -74,9 +74,11 @@ typedef struct worker {
     int32_t *late;   /* tets that only their zone kept from moving */
     int32_t nlate, caplate;
     double hole_lo;  /* at a move's savepoint: the worst tet it destroyed */
-    int32_t *hole;   /* the tets it created so far, alive */
-    double *hole_q;  /* and their quality */
-    int32_t nhole, caphole, caphole_q;
+    struct hole_tet {
+        int32_t slot;
+        double q;
+    } *hole;         /* and the live tets it created so far, with quality */
+    int32_t nhole, caphole;
     int err;
 } worker;
 
@@ -373,18 +375,24 @@ static int grow_cache(worker *w)
  * created and kept alive. The second stops at the first created tet no
  * better than bar or than the first (the candidate has lost by then), so
  * most losing candidates cost a few quality evaluations, not all. */
+/* The worst of the tets the open transaction killed that existed before
+ * it (the quality they had, as cached). */
+static double killed_min(const worker *w)
+{
+    const dl_tri *t = w->sp.tri;
+    double lo = 90;
+    for (int32_t k = 0; k < dl_tri_nkilled(t); k++)
+        if (dl_tri_killed_tet(t, k) != NULL)
+            lo = fmin(lo, w->q[dl_tri_killed_slot(t, k)]);
+    return lo;
+}
+
 static void tx_score(const repair *r, const worker *w, double bar,
                      double *old_min, double *new_min)
 {
     const dl_tri *t = w->sp.tri;
     const int32_t *tv = dl_tri_tets(t);
-    double lo = 90, hi = 90;
-    for (int32_t k = 0; k < dl_tri_nkilled(t); k++)
-        if (dl_tri_killed_tet(t, k) != NULL) {
-            double q = w->q[dl_tri_killed_slot(t, k)];
-            if (q < lo)
-                lo = q;
-        }
+    double lo = killed_min(w), hi = 90;
     bar = fmax(bar, lo + 1e-9);
     const int32_t *c = dl_tri_created(t);
     for (int32_t k = 0; k < dl_tri_ncreated(t) && hi > bar; k++)
@@ -445,24 +453,17 @@ static int open_hole(const repair *r, worker *w)
 {
     const dl_tri *t = w->sp.tri;
     const int32_t *c = dl_tri_created(t), *tv = dl_tri_tets(t);
-    w->hole_lo = 90;
-    for (int32_t k = 0; k < dl_tri_nkilled(t); k++)
-        if (dl_tri_killed_tet(t, k) != NULL)
-            w->hole_lo = fmin(w->hole_lo, w->q[dl_tri_killed_slot(t, k)]);
+    w->hole_lo = killed_min(w);
     w->nhole = 0;
     for (int32_t k = 0; k < dl_tri_ncreated(t); k++) {
         if (tv[4 * (size_t)c[k]] == DL_DEAD)
             continue;
-        int32_t *h = room(w->hole, &w->caphole, w->nhole, sizeof *h);
+        struct hole_tet *h = room(w->hole, &w->caphole, w->nhole, sizeof *h);
         if (h == NULL)
             return DL_ENOMEM;
         w->hole = h;
-        double *q = room(w->hole_q, &w->caphole_q, w->nhole, sizeof *q);
-        if (q == NULL)
-            return DL_ENOMEM;
-        w->hole_q = q;
-        w->hole[w->nhole] = c[k];
-        w->hole_q[w->nhole++] = slot_quality(r->e, &w->sp, c[k]);
+        w->hole[w->nhole].slot = c[k];
+        w->hole[w->nhole++].q = slot_quality(r->e, &w->sp, c[k]);
     }
     return DL_OK;
 }
@@ -493,7 +494,7 @@ static int probe_loses(const repair *r, worker *w, int32_t i,
     }
     double bar = fmax(best, lo + 1e-9);
     for (int32_t k = 0; k < w->nhole; k++)
-        if (w->hole_q[k] <= bar && !dl_tri_probe_hit(t, w->hole[k]))
+        if (w->hole[k].q <= bar && !dl_tri_probe_hit(t, w->hole[k].slot))
             return 1;
     for (int k = 0; k < m; k++) {
         int32_t nf;
@@ -1098,7 +1099,6 @@ static void workers_free(repair *r)
         free(r->w[k].log);
         free(r->w[k].late);
         free(r->w[k].hole);
-        free(r->w[k].hole_q);
     }
     free(r->w);
     free(r->last);
