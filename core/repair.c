@@ -370,11 +370,6 @@ static int grow_cache(worker *w)
     return DL_OK;
 }
 
-/* Worst quality among the tets the open transaction destroyed (only those
- * that existed before it: their cached quality is valid) and among those it
- * created and kept alive. The second stops at the first created tet no
- * better than bar or than the first (the candidate has lost by then), so
- * most losing candidates cost a few quality evaluations, not all. */
 /* The worst of the tets the open transaction killed that existed before
  * it (the quality they had, as cached). */
 static double killed_min(const worker *w)
@@ -387,6 +382,11 @@ static double killed_min(const worker *w)
     return lo;
 }
 
+/* Worst quality among the tets the open transaction destroyed (only those
+ * that existed before it: their cached quality is valid) and among those it
+ * created and kept alive. The second stops at the first created tet no
+ * better than bar or than the first (the candidate has lost by then), so
+ * most losing candidates cost a few quality evaluations, not all. */
 static void tx_score(const repair *r, const worker *w, double bar,
                      double *old_min, double *new_min)
 {
@@ -538,15 +538,22 @@ static int try_candidate(const repair *r, worker *w, const int32_t k[3],
 }
 
 /* After the removals that open a move's transaction (rc their result):
- * does what they killed lie in zone k? If not, or if they failed, rolls
- * the transaction back, keeping a fatal error in w->err. Returns DL_OK
- * when the move may go on. */
-static int hole_in_zone(const repair *r, worker *w, const int32_t k[3],
-                        int rc)
+ * when what they killed lies in zone k, sets the savepoint the candidates
+ * are tried from (*from: the kills after it are a candidate's) and the
+ * hole the probes read. If not, or if something failed, rolls the
+ * transaction back, keeping a fatal error in w->err. Returns DL_OK when
+ * the candidates may be tried. */
+static int open_trials(const repair *r, worker *w, const int32_t k[3],
+                       int rc, int32_t *from)
 {
     if (rc == DL_OK && !tx_in_zone(r, w, k, 0, 0)) {
         w->zone_hit = 1;
         rc = DL_EGEOM;
+    }
+    if (rc == DL_OK) {
+        dl_tri_mark(w->sp.tri);
+        *from = dl_tri_nkilled(w->sp.tri);
+        rc = open_hole(r, w);
     }
     if (rc != DL_OK) {
         dl_tri_rollback(w->sp.tri);
@@ -593,15 +600,9 @@ static int improve_point(const repair *r, worker *w, const int32_t k[3],
         return 0;
     dl_tri_begin(s->tri);
     int rc = dl_space_remove(s, i, hints, NULL);
-    if (hole_in_zone(r, w, k, rc) != DL_OK)
+    int32_t from;
+    if (open_trials(r, w, k, rc, &from) != DL_OK)
         return 0;
-    dl_tri_mark(s->tri);
-    int32_t from = dl_tri_nkilled(s->tri);
-    if ((rc = open_hole(r, w)) != DL_OK) {
-        dl_tri_rollback(s->tri);
-        w->err = rc;
-        return 0;
-    }
     int nrot = effort > 0 ? effort : 1;
     int step = effort > 0 ? 1 : DL_NCAND / REPAIR_CAND;
     for (int rot_k = 0; rot_k < nrot && best < thr; rot_k++) {
@@ -674,15 +675,9 @@ static int improve_pair(const repair *r, worker *w, const int32_t k[3],
             rc = dl_space_remove(s, v, hints, NULL);
         if (rc == DL_OK)
             rc = grow_cache(w);
-        if (hole_in_zone(r, w, k, rc) != DL_OK)
+        int32_t from;
+        if (open_trials(r, w, k, rc, &from) != DL_OK)
             continue;
-        dl_tri_mark(s->tri);
-        int32_t from = dl_tri_nkilled(s->tri);
-        if ((rc = open_hole(r, w)) != DL_OK) {
-            dl_tri_rollback(s->tri);
-            w->err = rc;
-            break;
-        }
         for (int b = 1; b < DL_NCAND && best < thr; b += PAIR_STEP) {
             double xv[3], was = best;
             dl_engine_candidate(e, v, rv, r->cand[b], xv);
