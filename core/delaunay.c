@@ -22,6 +22,13 @@ typedef struct ivec {
     int32_t n, cap;
 } ivec;
 
+/* An entry of the tuple table that dl_tri_replace names tets and faces
+ * with (a face leaves v[3] to a tag). */
+typedef struct tuple {
+    int32_t v[4];
+    int32_t val;
+} tuple;
+
 struct dl_tri {
     int32_t np, cap_p;
     double *xyz;
@@ -46,6 +53,9 @@ struct dl_tri {
     int32_t *bmark;         /* removal: per local face, outer nbr + 1 */
     int32_t bmark_cap;
     dl_tri *local;          /* scratch triangulation of a link */
+    tuple *tup;             /* replace: tets or faces by their vertices */
+    int32_t tcap;
+    ivec rslot, rmatch;     /* replace: slots to kill, faces' partners */
     /* transaction log; a savepoint holds the log's length at some moment */
     int in_tx;
     struct savepoint {
@@ -134,9 +144,11 @@ void dl_tri_free(dl_tri *t)
     free(t->eval);
     free(t->bmark);
     free(t->tx_pxyz);
+    free(t->tup);
     ivec *vs[] = {&t->cav, &t->bnd, &t->fresh, &t->star, &t->link,
                   &t->inset, &t->pcav, &t->pbnd, &t->eused, &t->tx_created,
-                  &t->tx_killed, &t->tx_kdata, &t->tx_nlog, &t->tx_pid};
+                  &t->tx_killed, &t->tx_kdata, &t->tx_nlog, &t->tx_pid,
+                  &t->rslot, &t->rmatch};
     for (size_t i = 0; i < sizeof vs / sizeof vs[0]; i++)
         ivec_free(vs[i]);
     dl_tri_free(t->local);
@@ -378,11 +390,11 @@ static inline int inf_pos(const int32_t *v)
     return -1;
 }
 
-/* Is p inside the circumsphere of tet s (for an infinite tet: beyond its
- * hull face, or on its plane inside its circumcircle)? */
-static int in_conflict(const dl_tri *t, int32_t s, const double *p)
+/* Is p inside the circumsphere of the tet with vertices v (for an infinite
+ * tet: beyond its hull face, or on its plane inside its circumcircle)? */
+static inline int conflicts(const dl_tri *t, const int32_t *v,
+                            const double *p)
 {
-    const int32_t *v = t->tet + 4 * (size_t)s;
     int k = inf_pos(v);
     if (k < 0)
         return dl_insphere_sos(P(t, v[0]), P(t, v[1]), P(t, v[2]),
@@ -396,6 +408,11 @@ static int in_conflict(const dl_tri *t, int32_t s, const double *p)
     const int *f = DL_FACE[k];
     return dl_incircle_sos(P(t, v[f[0]]), P(t, v[f[1]]), P(t, v[f[2]]),
                            p) > 0;
+}
+
+static int in_conflict(const dl_tri *t, int32_t s, const double *p)
+{
+    return conflicts(t, t->tet + 4 * (size_t)s, p);
 }
 
 /* Visibility walk from tet s to a tet in conflict with p: a finite tet
@@ -1112,6 +1129,262 @@ int dl_tri_move(dl_tri *t, int32_t v, const double p[3], dl_err *err)
     int32_t hint;
     int rc = dl_tri_remove(t, v, &hint, err);
     return rc == DL_OK ? dl_tri_insert(t, v, p, hint, err) : rc;
+}
+
+/* ---------- replaying a change ---------- */
+
+enum { TUPLE_FREE = INT32_MIN };
+
+static int ivec_fill(ivec *v, int32_t n, int32_t x)
+{
+    if (n > v->cap) {
+        int32_t *a = realloc(v->a, (size_t)n * sizeof *a);
+        if (a == NULL)
+            return DL_ENOMEM;
+        v->a = a;
+        v->cap = n;
+    }
+    for (int32_t i = 0; i < n; i++)
+        v->a[i] = x;
+    v->n = n;
+    return DL_OK;
+}
+
+/* Empties the tuple table, with room for n entries at half load; returns
+ * its mask, or 0 when out of memory. */
+static uint32_t tuples_reset(dl_tri *t, int32_t n)
+{
+    int32_t size = 64;
+    while (size < 2 * n)
+        size *= 2;
+    if (size > t->tcap) {
+        tuple *a = realloc(t->tup, (size_t)size * sizeof *a);
+        if (a == NULL)
+            return 0;
+        t->tup = a;
+        t->tcap = size;
+    }
+    for (int32_t i = 0; i < size; i++)
+        t->tup[i].val = TUPLE_FREE;
+    return (uint32_t)size - 1;
+}
+
+/* The entry of v in the table: the one holding v, or the free one where v
+ * goes (val TUPLE_FREE). */
+static tuple *tuple_at(dl_tri *t, uint32_t mask, const int32_t v[4])
+{
+    uint64_t h = (uint32_t)v[0];
+    for (int i = 1; i < 4; i++)
+        h = (h ^ (uint32_t)v[i]) * 0x9E3779B97F4A7C15ull;
+    for (uint32_t k = (uint32_t)(h >> 40) & mask;; k = (k + 1) & mask) {
+        tuple *e = &t->tup[k];
+        if (e->val == TUPLE_FREE || memcmp(e->v, v, sizeof e->v) == 0)
+            return e;
+    }
+}
+
+static void sort_ids(int32_t *v, int n)
+{
+    for (int i = 1; i < n; i++)
+        for (int j = i; j > 0 && v[j - 1] > v[j]; j--) {
+            int32_t x = v[j]; v[j] = v[j - 1]; v[j - 1] = x;
+        }
+}
+
+/* Marks s visited (stamp st); when its vertices are one of the tuples,
+ * records it as that tuple's slot and queues it (t->cav has room for
+ * every tuple). Returns 1 if it was. */
+static int visit(dl_tri *t, uint32_t mask, uint32_t st, int32_t s)
+{
+    if (s < 0 || t->mark[s] == st || t->tet[4 * (size_t)s] == DL_DEAD)
+        return 0;
+    t->mark[s] = st;
+    int32_t v[4];
+    memcpy(v, t->tet + 4 * (size_t)s, sizeof v);
+    sort_ids(v, 4);
+    tuple *e = tuple_at(t, mask, v);
+    if (e->val == TUPLE_FREE || t->rslot.a[e->val] >= 0)
+        return 0;
+    t->rslot.a[e->val] = s;
+    t->cav.a[t->cav.n++] = s;
+    return 1;
+}
+
+/* A tet the flood did not reach (cut off from the seeds' stars): searched
+ * in the star of its largest vertex, which is never DL_VINF. */
+static int32_t star_search(dl_tri *t, const int32_t v[4])
+{
+    if (collect_star(t, v[3]) != DL_OK)
+        return -1;
+    for (int32_t k = 0; k < t->star.n; k++) {
+        int32_t u[4];
+        memcpy(u, t->tet + 4 * (size_t)t->star.a[k], sizeof u);
+        sort_ids(u, 4);
+        if (memcmp(u, v, sizeof u) == 0)
+            return t->star.a[k];
+    }
+    return -1;
+}
+
+/* The slots of the nk tets to kill, into t->rslot, by a flood from the
+ * seeds' tets through tets of the set. */
+static int find_tuples(dl_tri *t, int32_t nk, const int32_t *kill,
+                       int nseed, const int32_t *seeds)
+{
+    uint32_t mask = tuples_reset(t, nk);
+    if (mask == 0 || ivec_fill(&t->cav, nk, 0) != DL_OK ||
+        ivec_fill(&t->rslot, nk, -1) != DL_OK)
+        return DL_ENOMEM;
+    for (int32_t k = 0; k < nk; k++) {
+        tuple *e = tuple_at(t, mask, kill + 4 * (size_t)k);
+        if (e->val != TUPLE_FREE)
+            return DL_EINTERNAL; /* named twice */
+        memcpy(e->v, kill + 4 * (size_t)k, sizeof e->v);
+        e->val = k;
+    }
+    uint32_t st = stamps(t, 1);
+    int32_t found = 0, next = 0;
+    t->cav.n = 0;
+    for (int k = 0; k < nseed; k++)
+        if (seeds[k] >= 0 && seeds[k] < t->np)
+            found += visit(t, mask, st, t->vtet[seeds[k]]);
+    for (;;) {
+        for (; next < t->cav.n; next++)
+            for (int i = 0; i < 4; i++)
+                found += visit(t, mask, st,
+                               t->nbr[4 * (size_t)t->cav.a[next] + i] >> 2);
+        if (found == nk)
+            return DL_OK;
+        int32_t k = 0;
+        while (t->rslot.a[k] >= 0)
+            k++;
+        int32_t s = star_search(t, kill + 4 * (size_t)k);
+        if (s < 0 || t->mark[s] == st)
+            return DL_EINTERNAL; /* not a tet here */
+        found += visit(t, mask, st, s);
+    }
+}
+
+/* Pairs every face of the new tets with its partner, into t->rmatch: a
+ * boundary face of the killed tets (its outside, 4s+i >= 0) or another new
+ * face (-2 - (4k+j)). Faces are tagged in v[3]: 0 waiting on the boundary,
+ * 1 waiting among the new tets, 2 paired. */
+static int match_faces(dl_tri *t, int32_t nc, const int32_t *make)
+{
+    int32_t nk = t->rslot.n, nbnd = 0;
+    uint32_t mask = tuples_reset(t, 4 * (nk + nc));
+    if (mask == 0 || ivec_fill(&t->rmatch, 4 * nc, -1) != DL_OK)
+        return DL_ENOMEM;
+    uint32_t in = stamps(t, 1);
+    for (int32_t k = 0; k < nk; k++)
+        t->mark[t->rslot.a[k]] = in;
+    for (int32_t k = 0; k < nk; k++) {
+        int32_t s = t->rslot.a[k];
+        for (int i = 0; i < 4; i++) {
+            int32_t o = t->nbr[4 * (size_t)s + i];
+            if (t->mark[o >> 2] == in)
+                continue;
+            int32_t f[4];
+            for (int j = 0; j < 3; j++)
+                f[j] = t->tet[4 * (size_t)s + DL_FACE[i][j]];
+            sort_ids(f, 3);
+            f[3] = 0;
+            tuple *e = tuple_at(t, mask, f);
+            memcpy(e->v, f, sizeof f);
+            e->val = o;
+            nbnd++;
+        }
+    }
+    for (int32_t k = 0; k < 4 * nc; k++) {
+        int32_t f[4], w = -1;
+        for (int j = 0; j < 3; j++)
+            f[j] = make[4 * (k >> 2) + DL_FACE[k & 3][j]];
+        sort_ids(f, 3);
+        for (int tag = 0; tag < 2 && w < 0; tag++) {
+            f[3] = tag;
+            tuple *e = tuple_at(t, mask, f);
+            if (e->val != TUPLE_FREE) {
+                t->rmatch.a[k] = tag == 0 ? e->val : -2 - e->val;
+                if (tag == 1)
+                    t->rmatch.a[e->val] = -2 - k;
+                nbnd -= tag == 0;
+                e->v[3] = 2;
+                w = k;
+            }
+        }
+        if (w < 0) {
+            f[3] = 1;
+            tuple *e = tuple_at(t, mask, f);
+            memcpy(e->v, f, sizeof f);
+            e->val = k;
+        }
+    }
+    for (int32_t k = 0; k < 4 * nc; k++)
+        if (t->rmatch.a[k] == -1)
+            return DL_EINTERNAL; /* a new face with no partner */
+    return nbnd == 0 ? DL_OK : DL_EINTERNAL;
+}
+
+/* Is every face where a new tet meets the rest locally Delaunay here? The
+ * new tets are Delaunay among themselves (where they were made, with the
+ * same positions), and the rest is: so then the whole is. A move made on
+ * the other copy in a tet no zone guards (the hull's, the outer copies')
+ * can break that; the change must then be made again here. */
+static int holds_here(const dl_tri *t, const int32_t *make, int32_t nc)
+{
+    for (int32_t k = 0; k < 4 * nc; k++) {
+        int32_t o = t->rmatch.a[k];
+        if (o < 0)
+            continue;
+        int32_t apex_o = t->tet[o], apex_n = make[k];
+        if (apex_o != DL_VINF
+                ? conflicts(t, make + 4 * (size_t)(k >> 2), P(t, apex_o))
+                : conflicts(t, t->tet + 4 * (size_t)(o >> 2), P(t, apex_n)))
+            return 0;
+    }
+    return 1;
+}
+
+int dl_tri_replace(dl_tri *t, int32_t nk, const int32_t *kill, int32_t nc,
+                   const int32_t *make, int nseed, const int32_t *seeds,
+                   int32_t *out)
+{
+    if (nk < 1 || nc < 1)
+        return DL_EINTERNAL;
+    int rc = find_tuples(t, nk, kill, nseed, seeds);
+    if (rc == DL_OK)
+        rc = match_faces(t, nc, make);
+    if (rc == DL_OK && !holds_here(t, make, nc))
+        rc = DL_EGEOM;
+    if (rc == DL_OK)
+        rc = grow_tets(t, t->ns + nc);
+    for (int32_t k = 0; rc == DL_OK && k < nk; k++)
+        rc = tet_kill(t, t->rslot.a[k]);
+    for (int32_t k = 0; rc == DL_OK && k < nc; k++) {
+        const int32_t *v = make + 4 * (size_t)k;
+        rc = tet_new(t, v[0], v[1], v[2], v[3], &out[k]);
+    }
+    for (int32_t k = 0; rc == DL_OK && k < 4 * nc; k++) {
+        int32_t m = t->rmatch.a[k], f = 4 * out[k >> 2] + (k & 3);
+        if (m >= 0)
+            rc = link2(t, f, m);
+        else if (-2 - m > k)
+            rc = link2(t, f, 4 * out[(-2 - m) >> 2] + ((-2 - m) & 3));
+    }
+    if (rc != DL_OK)
+        return rc;
+    for (int32_t k = 0; k < nc; k++)
+        set_vtet(t, out[k]);
+    t->last = out[0];
+    return DL_OK;
+}
+
+int dl_tri_place(dl_tri *t, int32_t v, const double p[3])
+{
+    int rc = log_point(t, v);
+    if (rc == DL_OK)
+        memcpy(t->xyz + 3 * (size_t)v, p, 3 * sizeof(double));
+    return rc;
 }
 
 /* ---------- checking ---------- */

@@ -110,6 +110,26 @@ int dl_tri_probe_hit(const dl_tri *t, int32_t s);
 /* Was slot s created in the open transaction? [fails: none] */
 int dl_tri_fresh(const dl_tri *t, int32_t s);
 
+/* Replaying on one copy of a triangulation a change made on another (the
+ * same vertices, other slots): the nk live tets with the vertex sets
+ * kill[4k..4k+3] (each ascending, so DL_VINF first) die, and nc tets with
+ * the vertices make[4k..4k+3] (in tet order) take their place, in slots
+ * out[k]. The tets to kill are found by a flood from the tets of the
+ * vertices seeds[0..nseed) (those the change moved) through each other.
+ * Positions are the caller's (dl_tri_place), and the new tets must be
+ * Delaunay among themselves: only the faces where they meet the rest are
+ * tested. Nothing changes when a tet to kill is not found or the new tets
+ * do not fill its hole face to face (DL_EINTERNAL), or when a face where
+ * they meet the rest is not locally Delaunay (DL_EGEOM: the other copy
+ * changed something this one did not). Inside a transaction the change is
+ * logged as any other. [fails: oom|geom|internal] */
+int dl_tri_replace(dl_tri *t, int32_t nk, const int32_t *kill, int32_t nc,
+                   const int32_t *make, int nseed, const int32_t *seeds,
+                   int32_t *out);
+/* Sets vertex v's position and nothing else, for dl_tri_replace.
+ * [fails: oom (logging, inside a transaction)] */
+int dl_tri_place(dl_tri *t, int32_t v, const double p[3]);
+
 /* Checks the invariants: neighbour symmetry, face agreement, positive
  * orientation of finite tets, vertex-tet map; with full != 0 also local
  * Delaunay of every interior face. The message names the first violation.

@@ -18,10 +18,13 @@
  * grown by half its width on every side). The zones of one colour are
  * disjoint, so what a block does depends on nothing another block of its
  * colour does, and the result is the same whatever the thread count. After
- * each colour every copy replays the moves the others made. Odd rounds shift
- * the grid by half a block, so no tet stays on the edge of a zone. Tet slots
- * differ between copies, so nothing depends on them: tets are named by
- * their vertices. */
+ * each colour every copy replays the moves the others made: it takes over
+ * the tets a move killed and made, named by their vertices
+ * (dl_space_replay), which costs a fraction of making the move again; it
+ * makes the move again only where the copies differ, in tets no zone
+ * guards (the hull's, the outer copies'). Odd rounds shift the grid by half
+ * a block, so no tet stays on the edge of a zone. Tet slots differ between
+ * copies, so nothing depends on them: tets are named by their vertices. */
 #include <math.h>
 #include <stdatomic.h>
 #include <stdlib.h>
@@ -55,10 +58,16 @@ typedef struct grid {
     double lo[3], w[3], len[3];
 } grid;
 
-typedef struct move {
-    int32_t i;
-    double x[3];
-} move;
+/* A committed move as the other copies replay it: the points it moved and
+ * where, the tets it killed (vertices ascending) and those it made (in slot
+ * order, with their quality), kept in the worker's tuple and quality logs
+ * from tup and q on. */
+typedef struct patch {
+    int npts;
+    int32_t pts[DL_REPLAY_POINTS];
+    double x[DL_REPLAY_POINTS][3];
+    int32_t tup, nk, nc, q;
+} patch;
 
 /* One thread's state: its copy of the triangulation (worker 0 works on the
  * engine's own) and what it did. */
@@ -66,8 +75,14 @@ typedef struct worker {
     dl_space sp;
     double *q;       /* per tet slot of sp: min dihedral of kept tets, else 90 */
     int32_t qcap;
-    move *log;       /* moves made in the current colour, for the others */
+    patch *log;      /* moves made in the current colour, for the others */
     int32_t nlog, caplog;
+    int32_t *tup;    /* their tets, 4 vertices each */
+    int32_t ntup, captup;
+    double *tq;      /* the quality of the tets they made */
+    int32_t ntq, captq;
+    int32_t *made;   /* replay: the slots of a move's new tets */
+    int32_t capmade;
     int32_t moves;   /* moves made in the current round */
     int32_t pairs;   /* of which pair moves */
     int zone_hit;    /* a candidate of the current tet was outside its zone */
@@ -105,7 +120,8 @@ typedef struct repair {
     int32_t *runs;   /* a colour's blocks: runs[k]..runs[k+1] in b */
     int32_t nruns;
     atomic_int next; /* next run to take */
-    int32_t *last;   /* per point: 1 + its latest entry in its mover's log */
+    uint32_t epoch;  /* counts the colours and sweeps */
+    uint32_t *moved; /* per point: epoch << 3 | worker, of its last move */
 } repair;
 
 /* ---------- blocks and zones ---------- */
@@ -405,44 +421,98 @@ static void tx_score(const repair *r, const worker *w, double bar,
     *new_min = hi;
 }
 
-/* Caches the quality of the tets the open transaction created, and
- * commits it. */
-static void commit_tx(const dl_engine *e, worker *w)
-{
-    dl_tri *t = w->sp.tri;
-    const int32_t *c = dl_tri_created(t), *tv = dl_tri_tets(t);
-    for (int32_t k = 0; k < dl_tri_ncreated(t); k++)
-        if (tv[4 * (size_t)c[k]] != DL_DEAD)
-            w->q[c[k]] = slot_quality(e, &w->sp, c[k]);
-    dl_tri_commit(t);
-}
-
-/* Array a, of *cap elements of size elem, with room for element n: a
- * itself, or a larger copy (*cap updated); NULL, leaving a as it is, when
+/* Array a, of *cap elements of size elem, with room for elements up to n:
+ * a itself, or a larger copy (*cap updated); NULL, leaving a as it is, when
  * memory runs out. */
 static void *room(void *a, int32_t *cap, int32_t n, size_t elem)
 {
     if (n < *cap)
         return a;
     int32_t c = *cap > 0 ? 2 * *cap : 64;
+    while (c <= n)
+        c *= 2;
     void *b = realloc(a, (size_t)c * elem);
     if (b != NULL)
         *cap = c;
     return b;
 }
 
-static int log_move(const repair *r, worker *w, int32_t i,
-                    const double x[3])
+/* Room in w's logs for one more move of nk + nc tets. */
+static int log_room(worker *w, int32_t nk, int32_t nc)
 {
-    move *m = room(w->log, &w->caplog, w->nlog, sizeof *m);
-    if (m == NULL)
+    patch *l = room(w->log, &w->caplog, w->nlog, sizeof *l);
+    if (l != NULL)
+        w->log = l;
+    int32_t *t = room(w->tup, &w->captup, 4 * (w->ntup + nk + nc),
+                      sizeof *t);
+    if (t != NULL)
+        w->tup = t;
+    double *q = room(w->tq, &w->captq, w->ntq + nc, sizeof *q);
+    if (q != NULL)
+        w->tq = q;
+    return l != NULL && t != NULL && q != NULL ? DL_OK : DL_ENOMEM;
+}
+
+/* Caches the quality of the tets the open transaction made and keeps
+ * alive; returns their count. */
+static int32_t cache_made(const dl_engine *e, worker *w)
+{
+    const dl_tri *t = w->sp.tri;
+    const int32_t *c = dl_tri_created(t), *tv = dl_tri_tets(t);
+    int32_t nc = 0;
+    for (int32_t k = 0; k < dl_tri_ncreated(t); k++)
+        if (tv[4 * (size_t)c[k]] != DL_DEAD) {
+            w->q[c[k]] = slot_quality(e, &w->sp, c[k]);
+            nc++;
+        }
+    return nc;
+}
+
+/* The open transaction is a move of pts[0..npts) to xs[3k..]: caches the
+ * quality of the tets it made and, when other copies will replay it, logs
+ * what it killed and made for them. */
+static int record_move(const repair *r, worker *w, int npts,
+                       const int32_t *pts, const double *xs)
+{
+    const dl_tri *t = w->sp.tri;
+    const int32_t *c = dl_tri_created(t), *tv = dl_tri_tets(t);
+    int32_t nc = cache_made(r->e, w), nk = 0;
+    if (r->nw == 1)
+        return DL_OK;
+    for (int k = 0; k < npts; k++)
+        r->moved[pts[k]] = r->epoch << 3 | (uint32_t)(w - r->w);
+    for (int32_t k = 0; k < dl_tri_nkilled(t); k++)
+        nk += dl_tri_killed_tet(t, k) != NULL;
+    if (log_room(w, nk, nc) != DL_OK)
         return DL_ENOMEM;
-    w->log = m;
-    w->log[w->nlog].i = i;
-    memcpy(w->log[w->nlog].x, x, sizeof w->log[w->nlog].x);
-    w->nlog++;
-    r->last[i] = w->nlog; /* i is this worker's until the colour ends */
+    patch *m = &w->log[w->nlog++];
+    m->npts = npts;
+    memcpy(m->pts, pts, (size_t)npts * sizeof *pts);
+    memcpy(m->x, xs, (size_t)npts * sizeof m->x[0]);
+    m->tup = w->ntup;
+    m->nk = nk;
+    m->nc = nc;
+    m->q = w->ntq;
+    for (int32_t k = 0; k < dl_tri_nkilled(t); k++) {
+        const int32_t *v = dl_tri_killed_tet(t, k);
+        if (v != NULL) {
+            int32_t *u = w->tup + 4 * (size_t)w->ntup++;
+            memcpy(u, v, 4 * sizeof *u);
+            dl_space_sort_tet(u);
+        }
+    }
+    for (int32_t k = 0; k < dl_tri_ncreated(t); k++)
+        if (tv[4 * (size_t)c[k]] != DL_DEAD) {
+            memcpy(w->tup + 4 * (size_t)w->ntup++, tv + 4 * (size_t)c[k],
+                   4 * sizeof *tv);
+            w->tq[w->ntq++] = w->q[c[k]];
+        }
     return DL_OK;
+}
+
+static void clear_log(worker *w)
+{
+    w->nlog = w->ntup = w->ntq = 0;
 }
 
 /* At a move's savepoint, after its removals: what tx_score would find
@@ -563,17 +633,23 @@ static int open_trials(const repair *r, worker *w, const int32_t k[3],
     return rc;
 }
 
-/* Ends the transaction of a winning move, re-applied (rc the result):
- * commits it, or rolls it back and records the error, as a position that
- * won cannot be refused. Returns 1 when committed. */
-static int keep_move(const dl_engine *e, worker *w, int rc)
+/* Ends the transaction of a winning move of pts[0..npts) to xs[3k..],
+ * re-applied (rc the result): records and commits it, or rolls it back and
+ * records the error, as a position that won cannot be refused. Returns 1
+ * when committed. */
+static int keep_move(const repair *r, worker *w, int rc, int npts,
+                     const int32_t *pts, const double *xs)
 {
+    if (rc == DL_OK)
+        rc = grow_cache(w);
+    if (rc == DL_OK)
+        rc = record_move(r, w, npts, pts, xs);
     if (rc != DL_OK) {
         dl_tri_rollback(w->sp.tri);
         w->err = rc == DL_EGEOM ? DL_EINTERNAL : rc;
         return 0;
     }
-    commit_tx(e, w);
+    dl_tri_commit(w->sp.tri);
     return 1;
 }
 
@@ -628,11 +704,7 @@ static int improve_point(const repair *r, worker *w, const int32_t k[3],
         return 0;
     }
     rc = dl_space_insert(s, i, bx, hints, NULL);
-    if (rc == DL_OK)
-        rc = grow_cache(w);
-    if (rc == DL_OK)
-        rc = log_move(r, w, i, bx);
-    if (!keep_move(e, w, rc))
+    if (!keep_move(r, w, rc, 1, &i, bx))
         return 0;
     memcpy(e->cur + 3 * (size_t)i, bx, 3 * sizeof *bx); /* i is this block's */
     w->moves++;
@@ -699,13 +771,9 @@ static int improve_pair(const repair *r, worker *w, const int32_t k[3],
     int rc = place(s, u, bu);
     if (rc == DL_OK)
         rc = place(s, v, bv);
-    if (rc == DL_OK)
-        rc = grow_cache(w);
-    if (rc == DL_OK)
-        rc = log_move(r, w, u, bu);
-    if (rc == DL_OK)
-        rc = log_move(r, w, v, bv);
-    if (!keep_move(e, w, rc))
+    const int32_t uv[2] = {u, v};
+    const double xs[6] = {bu[0], bu[1], bu[2], bv[0], bv[1], bv[2]};
+    if (!keep_move(r, w, rc, 2, uv, xs))
         return 0;
     memcpy(e->cur + 3 * (size_t)u, bu, sizeof bu);
     memcpy(e->cur + 3 * (size_t)v, bv, sizeof bv);
@@ -929,6 +997,7 @@ static int sweep(repair *r)
         qsort(w0->late, (size_t)n, sizeof *w0->late, cmp_i32);
     for (int k = 0; k < r->nw; k++)
         r->w[k].nlate = 0;
+    r->epoch++;
     for (int32_t j = 0; j < n && w0->err == DL_OK && !time_is_up(r->e); j++)
         repair_tet(r, w0, EVERYWHERE, w0->late[j]);
     w0->nlate = 0; /* what the sweep deferred again stays as it is */
@@ -937,7 +1006,7 @@ static int sweep(repair *r)
         rc = dl_parallel_each(r->nw, sync_task, r);
     if (rc == DL_OK)
         rc = workers_err(r);
-    w0->nlog = 0;
+    clear_log(w0);
     return rc;
 }
 
@@ -953,26 +1022,74 @@ static void colour_task(void *arg, int32_t kw)
     }
 }
 
-/* Replays on worker kw's copy the moves the other workers made. */
+/* Did a worker other than o move, since the colour began, a vertex of
+ * move m's new tets? Then they do not stand here where they stood on o's
+ * copy: tet m killed may have come back with the same vertices, moved. */
+static int moved_by_others(const repair *r, const worker *o, const patch *m)
+{
+    const int32_t *make = o->tup + 4 * (size_t)(m->tup + m->nk);
+    const int32_t *orig = r->w[0].sp.orig;
+    uint32_t mine = r->epoch << 3 | (uint32_t)(o - r->w);
+    for (int32_t k = 0; k < 4 * m->nc; k++) {
+        if (make[k] < 0)
+            continue;
+        uint32_t mv = r->moved[orig[make[k]]];
+        if (mv >> 3 == r->epoch && mv != mine)
+            return 1;
+    }
+    return 0;
+}
+
+/* Replays move m of worker o on w's copy. */
+static int replay(const repair *r, worker *w, const worker *o,
+                  const patch *m)
+{
+    int32_t *made = room(w->made, &w->capmade, m->nc, sizeof *made);
+    if (made == NULL)
+        return DL_ENOMEM;
+    w->made = made;
+    const int32_t *tup = o->tup + 4 * (size_t)m->tup;
+    int remade = 1, rc;
+    dl_tri_begin(w->sp.tri);
+    if (moved_by_others(r, o, m)) {
+        rc = DL_OK;
+        for (int k = 0; k < m->npts && rc == DL_OK; k++)
+            rc = dl_space_move(&w->sp, m->pts[k], m->x[k], NULL);
+    } else {
+        rc = dl_space_replay(&w->sp, m->npts, m->pts, &m->x[0][0], m->nk,
+                             tup, m->nc, tup + 4 * (size_t)m->nk, made,
+                             &remade);
+    }
+    if (rc == DL_OK)
+        rc = grow_cache(w);
+    if (rc != DL_OK) {
+        dl_tri_rollback(w->sp.tri);
+        return rc;
+    }
+    if (remade) { /* made again here: the tets are the transaction's */
+        cache_made(r->e, w);
+        dl_tri_commit(w->sp.tri);
+        return DL_OK;
+    }
+    for (int32_t k = 0; k < m->nc; k++)
+        w->q[made[k]] = o->tq[m->q + k];
+    dl_tri_commit(w->sp.tri);
+    return DL_OK;
+}
+
+/* Replays on worker kw's copy the moves the other workers made, in the
+ * order each made them: moves of different workers touch disjoint zones. */
 static void sync_task(void *arg, int32_t kw)
 {
     repair *r = arg;
     worker *w = &r->w[kw];
     for (int o = 0; o < r->nw && w->err == DL_OK; o++)
         for (int32_t j = 0; o != kw && j < r->w[o].nlog; j++) {
-            const move *m = &r->w[o].log[j];
-            if (r->last[m->i] != j + 1)
-                continue; /* moved again later: only the last one counts */
-            dl_tri_begin(w->sp.tri);
-            int rc = dl_space_move(&w->sp, m->i, m->x, NULL);
-            if (rc == DL_OK)
-                rc = grow_cache(w);
+            int rc = replay(r, w, &r->w[o], &r->w[o].log[j]);
             if (rc != DL_OK) {
-                dl_tri_rollback(w->sp.tri);
-                w->err = rc == DL_EGEOM ? DL_EINTERNAL : rc;
+                w->err = rc == DL_ENOMEM ? rc : DL_EINTERNAL;
                 return;
             }
-            commit_tx(r->e, w);
         }
 }
 
@@ -1010,13 +1127,14 @@ static int run_round(repair *r, double thr, int effort, int32_t *moves)
         if (r->nruns == 0)
             continue;
         atomic_store(&r->next, 0);
+        r->epoch++;
         rc = dl_parallel_each(r->nw, colour_task, r);
         if (rc == DL_OK && (rc = workers_err(r)) == DL_OK && r->nw > 1)
             rc = dl_parallel_each(r->nw, sync_task, r);
         if (rc == DL_OK)
             rc = workers_err(r);
         for (int k = 0; k < r->nw; k++)
-            r->w[k].nlog = 0;
+            clear_log(&r->w[k]);
     }
     if (rc == DL_OK)
         rc = sweep(r);
@@ -1059,8 +1177,8 @@ static int workers_init(repair *r)
     dl_engine *e = r->e;
     int nw = e->threads < REPAIR_COPIES ? e->threads : REPAIR_COPIES;
     r->w = calloc((size_t)(nw > 0 ? nw : 1), sizeof *r->w);
-    r->last = malloc(((size_t)e->n + 1) * sizeof *r->last);
-    if (r->w == NULL || r->last == NULL)
+    r->moved = calloc((size_t)e->n + 1, sizeof *r->moved);
+    if (r->w == NULL || r->moved == NULL)
         return DL_ENOMEM;
     r->nw = 1;
     r->w[0].sp = e->sp;
@@ -1092,11 +1210,14 @@ static void workers_free(repair *r)
             dl_space_free_copy(&r->w[k].sp);
         free(r->w[k].q);
         free(r->w[k].log);
+        free(r->w[k].tup);
+        free(r->w[k].tq);
+        free(r->w[k].made);
         free(r->w[k].late);
         free(r->w[k].hole);
     }
     free(r->w);
-    free(r->last);
+    free(r->moved);
     free(r->b);
     free(r->runs);
 }

@@ -423,6 +423,55 @@ int dl_space_move(dl_space *s, int32_t i, const double p[3], dl_err *err)
     return rc == DL_OK ? dl_space_insert(s, i, p, hints, err) : rc;
 }
 
+/* The vertices of points pts[0..npts) (each point, then its copies) into
+ * ids; returns their count. */
+static int vertices_of(const dl_space *s, int npts, const int32_t *pts,
+                       int32_t *ids)
+{
+    int n = 0;
+    for (int k = 0; k < npts; k++) {
+        ids[n++] = pts[k];
+        for (int32_t c = s->cstart[pts[k]]; c < s->cstart[pts[k] + 1]; c++)
+            ids[n++] = s->clist[c];
+    }
+    return n;
+}
+
+int dl_space_replay(dl_space *s, int npts, const int32_t *pts,
+                    const double *xyz, int32_t nk, const int32_t *kill,
+                    int32_t nc, const int32_t *make, int32_t *out,
+                    int *remade)
+{
+    int32_t ids[DL_REPLAY_POINTS * DL_MAX_COPIES];
+    double was[3 * DL_REPLAY_POINTS * DL_MAX_COPIES];
+    *remade = 0;
+    if (npts < 1 || npts > DL_REPLAY_POINTS)
+        return DL_EINTERNAL;
+    int n = vertices_of(s, npts, pts, ids), rc = DL_OK;
+    const double *at = dl_tri_xyz(s->tri);
+    for (int k = 0, m = 0; k < n && rc == DL_OK; k++) {
+        double p[3];
+        m += ids[k] < s->n; /* the m-th point, or one of its copies */
+        if (ids[k] < s->n)
+            memcpy(p, xyz + 3 * (m - 1), sizeof p);
+        else
+            copy_at(s, ids[k], xyz + 3 * (m - 1), p);
+        memcpy(was + 3 * k, at + 3 * (size_t)ids[k], sizeof p);
+        rc = dl_tri_place(s->tri, ids[k], p);
+    }
+    if (rc == DL_OK)
+        rc = dl_tri_replace(s->tri, nk, kill, nc, make, n, ids, out);
+    if (rc != DL_EGEOM && rc != DL_EINTERNAL)
+        return rc;
+    /* the tets do not hold here: back to the old places, and move */
+    *remade = 1;
+    for (int k = 0; k < n && rc != DL_ENOMEM; k++)
+        rc = dl_tri_place(s->tri, ids[k], was + 3 * k);
+    for (int k = 0; k < npts && rc != DL_ENOMEM; k++)
+        rc = dl_space_move(s, pts[k], xyz + 3 * k, NULL);
+    return rc;
+}
+
 int dl_space_export(const dl_space *s, const uint8_t *skip, dl_mesh *out,
                     dl_err *err)
 {

@@ -4,7 +4,8 @@
  * point set is unique, so after any sequence of moves the tets must be
  * exactly those of a fresh build of the final points. Rollback must restore
  * the previous state slot for slot. A probe must change nothing, and when it
- * claims to be exact it must name exactly what the insertion then does. */
+ * claims to be exact it must name exactly what the insertion then does. A
+ * change replayed on a clone must give the clone the same tets. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -312,6 +313,131 @@ static void test_probe(int32_t n, int grid, int ntries, int min_exact)
     free(p);
 }
 
+/* The net change of the open transaction: the tets it killed that existed
+ * before it (vertices sorted) and those it made that live (in slot order),
+ * as dl_tri_replace takes them; returns the number killed, *nc made. */
+static int32_t net_change(const dl_tri *t, int32_t **kill, int32_t **make,
+                          int32_t *nc)
+{
+    const int32_t *c = dl_tri_created(t), *tv = dl_tri_tets(t);
+    int32_t nk = 0;
+    *kill = malloc(4 * (size_t)(dl_tri_nkilled(t) + 2) * sizeof **kill);
+    *make = malloc(4 * (size_t)(dl_tri_ncreated(t) + 1) * sizeof **make);
+    for (int32_t k = 0; k < dl_tri_nkilled(t); k++) {
+        const int32_t *v = dl_tri_killed_tet(t, k);
+        if (v != NULL) {
+            memcpy(*kill + 4 * (size_t)nk, v, 4 * sizeof *v);
+            sort_quad(*kill + 4 * (size_t)nk++);
+        }
+    }
+    *nc = 0;
+    for (int32_t k = 0; k < dl_tri_ncreated(t); k++)
+        if (tv[4 * (size_t)c[k]] != DL_DEAD)
+            memcpy(*make + 4 * (size_t)(*nc)++, tv + 4 * (size_t)c[k],
+                   4 * sizeof *tv);
+    return nk;
+}
+
+/* Moves made on t (one point, or two near or far apart, some by several
+ * spacings so that the conflict zone can lie off the old star), replayed
+ * on a clone with dl_tri_replace: the clone must end with the same tets
+ * and pass the checker. A replay inside a transaction must roll back to
+ * the same slots, and a change that does not fit must be refused with
+ * nothing changed. */
+static void test_replace(int32_t n, int grid, int nmoves)
+{
+    double *p = random_points(n, 555 + (uint64_t)n, grid);
+    dl_err err = {0};
+    dl_tri *t = dl_tri_new(&err);
+    CHECK(dl_tri_build(t, p, n, 3, &err) == DL_OK, "build: %s", err.msg);
+    dl_tri *u = dl_tri_clone(t, &err);
+    uint64_t s = 21;
+    double h = grid ? 1.0 : 1.0 / cbrt((double)n);
+    int replayed = 0, fit = 1, undo = 1, refused = 1;
+    for (int a = 0; a < nmoves; a++) {
+        int m = 1 + (a % 3 == 2);
+        double far = a % 5 == 4 ? 2.0 : 0.3;
+        int32_t ids[2];
+        ids[0] = (int32_t)(dl_order_rand(&s) % (uint64_t)n);
+        ids[1] = (ids[0] + (a % 2 ? 1 : n / 2)) % n;
+        double x[6];
+        for (int k = 0; k < 2; k++)
+            for (int j = 0; j < 3; j++)
+                x[3 * k + j] = p[3 * ids[k] + j] + far * h * (2 * urand(&s) - 1);
+        dl_tri_begin(t);
+        int rc = DL_OK;
+        for (int k = 0; k < m && rc == DL_OK; k++)
+            rc = dl_tri_move(t, ids[k], x + 3 * k, NULL);
+        if (rc != DL_OK) {
+            dl_tri_rollback(t);
+            continue;
+        }
+        int32_t *kill, *make, nc, nk = net_change(t, &kill, &make, &nc);
+        dl_tri_commit(t);
+        for (int k = 0; k < m; k++)
+            memcpy(p + 3 * ids[k], x + 3 * k, sizeof x / 2);
+        int32_t *out = malloc((size_t)(nc + 1) * sizeof *out), *b0, *b1;
+        if (a % 7 == 3) { /* in a transaction, then rolled back */
+            size_t n0 = snapshot(u, &b0);
+            dl_tri_begin(u);
+            for (int k = 0; k < m; k++)
+                dl_tri_place(u, ids[k], x + 3 * k);
+            rc = dl_tri_replace(u, nk, kill, nc, make, m, ids, out);
+            dl_tri_rollback(u);
+            size_t n1 = snapshot(u, &b1);
+            undo &= rc == DL_OK && n0 == n1 &&
+                    memcmp(b0, b1, n0 * sizeof *b0) == 0;
+            free(b0);
+            free(b1);
+        }
+        if (a % 11 == 5 && nk > 1 && nc > 1) { /* refused, unchanged */
+            size_t n0 = snapshot(u, &b0);
+            int r1 = dl_tri_replace(u, nk, kill, nc - 1, make, m, ids, out);
+            int32_t was = kill[4];
+            kill[4] = was == 0 ? 1 : 0; /* a tet that is not there */
+            int r2 = dl_tri_replace(u, nk, kill, nc, make, m, ids, out);
+            kill[4] = was;
+            /* one more tet killed than the new ones replace, far away */
+            int32_t far_tet = dl_tri_vertex_tet(u, (ids[0] + n / 3) % n);
+            memcpy(kill + 4 * (size_t)nk, dl_tri_tets(u) + 4 * far_tet,
+                   4 * sizeof *kill);
+            sort_quad(kill + 4 * (size_t)nk);
+            int r3 = dl_tri_replace(u, nk + 1, kill, nc, make, m, ids, out);
+            size_t n1 = snapshot(u, &b1);
+            refused &= r1 == DL_EINTERNAL && r2 == DL_EINTERNAL &&
+                       r3 == DL_EINTERNAL &&
+                       n0 == n1 && memcmp(b0, b1, n0 * sizeof *b0) == 0;
+            free(b0);
+            free(b1);
+        }
+        for (int k = 0; k < m; k++)
+            dl_tri_place(u, ids[k], x + 3 * k);
+        rc = dl_tri_replace(u, nk, kill, nc, make, m, ids, out);
+        fit &= rc == DL_OK;
+        replayed += rc == DL_OK;
+        free(kill);
+        free(make);
+        free(out);
+    }
+    CHECK(fit && replayed > nmoves / 2, "replays fit: %d of %d moves "
+          "(n=%d grid=%d)", replayed, nmoves, (int)n, grid);
+    CHECK(undo, "a replay rolls back slot for slot (n=%d grid=%d)", (int)n,
+          grid);
+    CHECK(refused, "a change that does not fit is refused, nothing changed "
+          "(n=%d grid=%d)", (int)n, grid);
+    CHECK(dl_tri_check(u, 1, &err) == DL_OK, "after replays: %s", err.msg);
+    CHECK(same_tets(t, u), "the replayed copy has the moved copy's tets "
+          "(n=%d grid=%d)", (int)n, grid);
+    dl_tri *v = dl_tri_new(&err);
+    CHECK(dl_tri_build(v, p, n, 5, &err) == DL_OK && same_tets(u, v),
+          "and they are the Delaunay of the final points (n=%d grid=%d)",
+          (int)n, grid);
+    dl_tri_free(t);
+    dl_tri_free(u);
+    dl_tri_free(v);
+    free(p);
+}
+
 int main(void)
 {
     test_build(4, 0);
@@ -326,5 +452,8 @@ int main(void)
     test_probe(300, 0, 400, 200);
     test_probe(3000, 0, 600, 450);
     test_probe(216, 1, 300, 100);
+    test_replace(300, 0, 600);
+    test_replace(3000, 0, 900);
+    test_replace(216, 1, 400);
     TEST_REPORT("test_kernel");
 }
