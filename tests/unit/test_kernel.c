@@ -321,7 +321,8 @@ static int32_t net_change(const dl_tri *t, int32_t **kill, int32_t **make,
 {
     const int32_t *c = dl_tri_created(t), *tv = dl_tri_tets(t);
     int32_t nk = 0;
-    *kill = malloc(4 * (size_t)(dl_tri_nkilled(t) + 2) * sizeof **kill);
+    *kill = malloc(4 * (size_t)(dl_tri_nkilled(t) + dl_tri_ncreated(t) + 2) *
+                   sizeof **kill);
     *make = malloc(4 * (size_t)(dl_tri_ncreated(t) + 1) * sizeof **make);
     for (int32_t k = 0; k < dl_tri_nkilled(t); k++) {
         const int32_t *v = dl_tri_killed_tet(t, k);
@@ -338,12 +339,34 @@ static int32_t net_change(const dl_tri *t, int32_t **kill, int32_t **make,
     return nk;
 }
 
+/* The point nearest x that is no vertex of the n4 / 4 tets v, or -1. */
+static int32_t nearest_other(const double *p, int32_t n, const double *x,
+                             const int32_t *v, int32_t n4)
+{
+    int32_t best = -1;
+    double bd = INFINITY;
+    for (int32_t i = 0; i < n; i++) {
+        int in = 0;
+        for (int32_t k = 0; k < n4 && !in; k++)
+            in = v[k] == i;
+        double d = 0;
+        for (int j = 0; j < 3; j++)
+            d += (p[3 * i + j] - x[j]) * (p[3 * i + j] - x[j]);
+        if (!in && d < bd) {
+            bd = d;
+            best = i;
+        }
+    }
+    return best;
+}
+
 /* Moves made on t (one point, or two near or far apart, some by several
  * spacings so that the conflict zone can lie off the old star), replayed
  * on a clone with dl_tri_replace: the clone must end with the same tets
  * and pass the checker. A replay inside a transaction must roll back to
  * the same slots, and a change that does not fit must be refused with
- * nothing changed. */
+ * nothing changed. When the clone has moved another point near the change
+ * first, the replay must either be refused or leave the clone Delaunay. */
 static void test_replace(int32_t n, int grid, int nmoves)
 {
     double *p = random_points(n, 555 + (uint64_t)n, grid);
@@ -353,7 +376,8 @@ static void test_replace(int32_t n, int grid, int nmoves)
     dl_tri *u = dl_tri_clone(t, &err);
     uint64_t s = 21;
     double h = grid ? 1.0 : 1.0 / cbrt((double)n);
-    int replayed = 0, fit = 1, undo = 1, refused = 1;
+    int replayed = 0, fit = 1, undo = 1, refused = 1, nbusy = 0, busy_ok = 1,
+        busy_refused = 0, busy_geom = 0;
     for (int a = 0; a < nmoves; a++) {
         int m = 1 + (a % 3 == 2);
         double far = a % 5 == 4 ? 2.0 : 0.3;
@@ -374,6 +398,8 @@ static void test_replace(int32_t n, int grid, int nmoves)
         }
         int32_t *kill, *make, nc, nk = net_change(t, &kill, &make, &nc);
         dl_tri_commit(t);
+        double old[3];
+        memcpy(old, p + 3 * ids[0], sizeof old);
         for (int k = 0; k < m; k++)
             memcpy(p + 3 * ids[k], x + 3 * k, sizeof x / 2);
         int32_t *out = malloc((size_t)(nc + 1) * sizeof *out), *b0, *b1;
@@ -410,6 +436,35 @@ static void test_replace(int32_t n, int grid, int nmoves)
             free(b0);
             free(b1);
         }
+        /* kill holds the tets killed, then those made */
+        memcpy(kill + 4 * (size_t)nk, make, 4 * (size_t)nc * sizeof *make);
+        int32_t w = m == 1 && a % 4 == 1
+                        ? nearest_other(p, n, x, kill, 4 * (nk + nc)) : -1;
+        if (w >= 0) { /* the clone moves w towards the change first */
+            double y[3];
+            for (int j = 0; j < 3; j++)
+                y[j] = p[3 * w + j] + 0.25 * (x[j] - p[3 * w + j]);
+            if (dl_tri_move(u, w, y, NULL) == DL_OK &&
+                dl_tri_move(t, w, y, NULL) == DL_OK) {
+                memcpy(p + 3 * w, y, sizeof y);
+                nbusy++;
+                dl_tri_place(u, ids[0], x);
+                rc = dl_tri_replace(u, nk, kill, nc, make, 1, ids, out);
+                if (rc != DL_OK) { /* refused: make the move instead */
+                    busy_refused++;
+                    busy_geom += rc == DL_EGEOM;
+                    busy_ok &= rc == DL_EGEOM || rc == DL_EINTERNAL;
+                    dl_tri_place(u, ids[0], old);
+                    busy_ok &= dl_tri_move(u, ids[0], x, NULL) == DL_OK;
+                }
+                busy_ok &= dl_tri_check(u, 1, &err) == DL_OK;
+                free(kill);
+                free(make);
+                free(out);
+                continue;
+            }
+            fit = 0; /* the same move on both must work */
+        }
         for (int k = 0; k < m; k++)
             dl_tri_place(u, ids[k], x + 3 * k);
         rc = dl_tri_replace(u, nk, kill, nc, make, m, ids, out);
@@ -425,6 +480,10 @@ static void test_replace(int32_t n, int grid, int nmoves)
           grid);
     CHECK(refused, "a change that does not fit is refused, nothing changed "
           "(n=%d grid=%d)", (int)n, grid);
+    CHECK(busy_ok && busy_geom > 0 && busy_refused < nbusy,
+          "replays after the clone moved a point nearby: %d of %d refused "
+          "(%d as not Delaunay here), the rest Delaunay (n=%d grid=%d): %s",
+          busy_refused, nbusy, busy_geom, (int)n, grid, err.msg);
     CHECK(dl_tri_check(u, 1, &err) == DL_OK, "after replays: %s", err.msg);
     CHECK(same_tets(t, u), "the replayed copy has the moved copy's tets "
           "(n=%d grid=%d)", (int)n, grid);
