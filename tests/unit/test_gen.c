@@ -1,12 +1,15 @@
-/* test_gen.c: deterministic point generators (gen.h). Oracles: brute-force
- * nearest cubes, brute-force and cell-grid distances of our own, and
- * counting; nothing here knows the generators' internal radius. */
+/* test_gen.c: deterministic point generators (gen.h), and the Hilbert keys
+ * that order points for the engine (order.h). Oracles: brute-force nearest
+ * cubes, brute-force and cell-grid distances of our own, and counting;
+ * nothing here knows the generators' internal radius. The keys are checked
+ * bit for bit against Skilling's loops written out plainly. */
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
 #include <time.h>
 
 #include "gen.h"
+#include "order.h"
 #include "testhelp.h"
 
 static double now(void)
@@ -472,6 +475,110 @@ static void test_poisson(void)
     }
 }
 
+/* The Hilbert key as first written: Skilling's AxesToTranspose and Gray
+ * encoding as plain loops, then a bit-by-bit interleave. The library's
+ * branch-free version must give exactly these keys, since they fix the
+ * insertion order and so every output bit. */
+static uint64_t ref_hilbert_key(const double p[3], const double lo[3],
+                                const double hi[3])
+{
+    enum { BITS = 16 };
+    uint32_t x[3];
+    for (int j = 0; j < 3; j++) {
+        double ext = hi[j] - lo[j];
+        double u = ext > 0 ? (p[j] - lo[j]) / ext : 0.0;
+        if (u < 0) u = 0;
+        if (u > 1) u = 1;
+        x[j] = (uint32_t)(u * ((1u << BITS) - 1));
+    }
+    for (uint32_t q = 1u << (BITS - 1); q > 1; q >>= 1) {
+        uint32_t pm = q - 1;
+        for (int i = 0; i < 3; i++) {
+            if (x[i] & q) {
+                x[0] ^= pm;
+            } else {
+                uint32_t t = (x[0] ^ x[i]) & pm;
+                x[0] ^= t;
+                x[i] ^= t;
+            }
+        }
+    }
+    x[1] ^= x[0];
+    x[2] ^= x[1];
+    uint32_t t = 0;
+    for (uint32_t q = 1u << (BITS - 1); q > 1; q >>= 1)
+        if (x[2] & q)
+            t ^= q - 1;
+    for (int i = 0; i < 3; i++)
+        x[i] ^= t;
+    uint64_t key = 0;
+    for (int b = BITS - 1; b >= 0; b--)
+        for (int i = 0; i < 3; i++)
+            key = (key << 1) | ((x[i] >> b) & 1u);
+    return key;
+}
+
+static double unit(uint64_t *s)
+{
+    return (double)(dl_order_rand(s) >> 11) * 0x1.0p-53;
+}
+
+/* Counts the points whose key differs from the reference (reports the
+ * first). */
+static int key_mismatch(const double p[3], const double lo[3],
+                        const double hi[3], int *bad)
+{
+    uint64_t k = dl_order_hilbert_key(p, lo, hi),
+             r = ref_hilbert_key(p, lo, hi);
+    if (k != r && (*bad)++ == 0)
+        fprintf(stderr, "hilbert key (%.17g %.17g %.17g): %llx, want %llx\n",
+                p[0], p[1], p[2], (unsigned long long)k,
+                (unsigned long long)r);
+    return k != r;
+}
+
+/* Random points in random boxes, some outside (clamped); then the box's
+ * corners, faces and every 16-bit level on each axis. */
+static void test_hilbert_key(void)
+{
+    uint64_t s = 11;
+    int bad = 0, n = 0;
+    for (int k = 0; k < 1000000; k++, n++) {
+        double lo[3], hi[3], p[3];
+        for (int j = 0; j < 3; j++) {
+            lo[j] = unit(&s) * 4 - 2;
+            hi[j] = lo[j] + unit(&s) * 3;
+            p[j] = lo[j] + (unit(&s) * 1.2 - 0.1) * (hi[j] - lo[j]);
+        }
+        key_mismatch(p, lo, hi, &bad);
+    }
+    const double lo[3] = {-1, 0, 0.25}, hi[3] = {1, 1, 0.75};
+    for (int c = 0; c < 27; c++, n++) { /* corners, edge and face centres */
+        double p[3];
+        for (int j = 0, d = c; j < 3; j++, d /= 3)
+            p[j] = lo[j] + 0.5 * (d % 3) * (hi[j] - lo[j]);
+        key_mismatch(p, lo, hi, &bad);
+    }
+    for (int v = 0; v < 65536; v++, n++) { /* each level, on a face */
+        double u = v / 65535.0;
+        double p[3] = {lo[0] + u * 2, u, hi[2] - u * 0.5};
+        key_mismatch(p, lo, hi, &bad);
+        double q[3] = {hi[0], 1 - u, lo[2] + u * 0.5};
+        key_mismatch(q, lo, hi, &bad);
+    }
+    for (int k = 0; k < 10000; k++, n++) { /* lo == hi on some axes */
+        double dlo[3], dhi[3], p[3];
+        for (int j = 0; j < 3; j++) {
+            dlo[j] = unit(&s);
+            dhi[j] = (k >> j) & 1 ? dlo[j] : dlo[j] + unit(&s);
+            p[j] = dlo[j] + unit(&s) * (dhi[j] - dlo[j]);
+        }
+        key_mismatch(p, dlo, dhi, &bad);
+    }
+    CHECK(bad == 0, "%d of %d hilbert keys differ from the reference", bad,
+          n);
+}
+
 /* Prints the time of a large Poisson set (not asserted: the machine may be
  * shared); sanitizer builds time a smaller one. */
 static void test_timing(void)
@@ -505,6 +612,7 @@ int main(void)
     test_box();
     test_determinism();
     test_poisson();
+    test_hilbert_key();
     test_timing();
     TEST_REPORT("test_gen");
 }
