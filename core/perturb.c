@@ -263,27 +263,29 @@ static int placed(const pass_ctx *c, int32_t v)
     return v >= 0 && c->col[c->e->sp.orig[v]] < c->colour;
 }
 
-static int add_triangle(const pass_ctx *c, int32_t p, int32_t a, int32_t b,
-                        int32_t d, const double *pp, double reach,
-                        circle *out)
+/* Vertex v as a corner of a triangle around p: usable when placed and not
+ * a copy of p, and then its position is written to x. */
+static int corner(const pass_ctx *c, int32_t p, int32_t v, double x[3])
 {
-    const dl_engine *e = c->e;
-    if (!placed(c, a) || !placed(c, b) || !placed(c, d))
+    if (!placed(c, v) || c->e->sp.orig[v] == p)
         return 0;
-    const int32_t *o = e->sp.orig;
-    if (o[a] == p || o[b] == p || o[d] == p)
-        return 0;
-    double A[3], B[3], D[3];
-    dl_engine_vertex_pos(e, e->cur, a, A);
-    dl_engine_vertex_pos(e, e->cur, b, B);
-    dl_engine_vertex_pos(e, e->cur, d, D);
+    dl_engine_vertex_pos(c->e, c->e->cur, v, x);
+    return 1;
+}
+
+static int add_triangle(const double *A, const double *B, const double *D,
+                        const double *pp, double reach, circle *out)
+{
     if (!circumcircle(A, B, D, out))
         return 0;
     /* the tube can only matter when it reaches the impact ball */
     return circle_clearance(out, pp) * out->r < TAU * out->r + reach;
 }
 
-/* The triangles around p whose tubes meet p's impact ball. */
+/* The triangles around p whose tubes meet p's impact ball. For each star
+ * tet: its link triangle, then the three faces of the tet across it that
+ * do not lie on the link. Each corner's position is found once per tet,
+ * not once per triangle. */
 static int gather_tori(const pass_ctx *c, int32_t p, double reach,
                        circle *tri)
 {
@@ -299,15 +301,19 @@ static int gather_tori(const pass_ctx *c, int32_t p, double reach,
         int i = 0;
         while (v[i] != p)
             i++;
-        int32_t f0 = v[DL_FACE[i][0]], f1 = v[DL_FACE[i][1]],
-                f2 = v[DL_FACE[i][2]];
-        n += add_triangle(c, p, f0, f1, f2, pp, reach, &tri[n]);
+        double X[4][3];
+        int ok[3];
+        for (int j = 0; j < 3; j++)
+            ok[j] = corner(c, p, v[DL_FACE[i][j]], X[j]);
+        if (ok[0] && ok[1] && ok[2])
+            n += add_triangle(X[0], X[1], X[2], pp, reach, &tri[n]);
         int32_t x = tv[nb[4 * (size_t)star[k] + i]];
-        if (x < 0)
+        if (x < 0 || !corner(c, p, x, X[3]))
             continue;
-        n += add_triangle(c, p, f0, f1, x, pp, reach, &tri[n]);
-        n += add_triangle(c, p, f1, f2, x, pp, reach, &tri[n]);
-        n += add_triangle(c, p, f2, f0, x, pp, reach, &tri[n]);
+        for (int j = 0; j < 3; j++)
+            if (ok[j] && ok[(j + 1) % 3])
+                n += add_triangle(X[j], X[(j + 1) % 3], X[3], pp, reach,
+                                  &tri[n]);
     }
     return n;
 }
