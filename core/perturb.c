@@ -73,12 +73,35 @@ typedef struct graph_ctx {
     int failed;      /* a star too large: set atomically by any thread */
 } graph_ctx;
 
+/* A set of point indices: open addressing with linear probing, -1 empty,
+ * kept at most half full. Membership used to be a scan of the neighbours
+ * found so far, three quarters of the graph's instructions. */
+typedef struct idset {
+    int32_t *slot;
+    uint32_t mask;
+    int shift;       /* 32 - log2(mask + 1): the hash's top bits index */
+} idset;
+
+/* Adds o; returns 1 when it was not there yet. */
+static int idset_add(idset *s, int32_t o)
+{
+    uint32_t h = ((uint32_t)o * 0x9E3779B1u) >> s->shift;
+    while (s->slot[h] != -1) {
+        if (s->slot[h] == o)
+            return 0;
+        h = (h + 1) & s->mask;
+    }
+    s->slot[h] = o;
+    return 1;
+}
+
 /* Original-point neighbours of original p (through p's own star, which
- * already reaches every neighbour, copies included). Writes at most cap;
- * returns the count, or -1 when out of memory. */
+ * already reaches every neighbour, copies included), in the order first
+ * met. Writes at most cap; returns the count, or -1 when out of memory. */
 static int neighbours(const dl_engine *e, int32_t p, int32_t *out, int cap)
 {
-    int32_t buf[MAX_STAR], *star = buf;
+    enum { SET = 1024 };
+    int32_t buf[MAX_STAR], *star = buf, setbuf[SET];
     int ns = dl_tri_star(e->sp.tri, p, star, MAX_STAR);
     if (ns < 0 && ns != -(1 << 30)) {
         /* rare: a star larger than the stack buffer */
@@ -87,32 +110,35 @@ static int neighbours(const dl_engine *e, int32_t p, int32_t *out, int cap)
             return -1;
         ns = dl_tri_star(e->sp.tri, p, star, -ns);
     }
-    if (ns < 0) {
+    idset seen = {setbuf, 15, 28};
+    while (seen.mask + 1 < 8 * (uint32_t)(ns > 0 ? ns : 0)) {
+        seen.mask = 2 * seen.mask + 1;  /* 4 ns values at most */
+        seen.shift--;
+    }
+    if (seen.mask >= SET)
+        seen.slot = malloc((seen.mask + 1) * sizeof *seen.slot);
+    if (ns < 0 || seen.slot == NULL) {
         if (star != buf)
             free(star);
         return -1;
     }
+    memset(seen.slot, 0xff, (seen.mask + 1) * sizeof *seen.slot);
     const int32_t *tv = dl_tri_tets(e->sp.tri);
     int n = 0;
-    for (int k = 0; k < ns; k++)
+    for (int k = 0; k < ns && n <= cap; k++)
         for (int i = 0; i < 4; i++) {
             int32_t v = tv[4 * (size_t)star[k] + i];
             if (v < 0)
                 continue;
             int32_t o = e->sp.orig[v];
-            int dup = o == p;
-            for (int j = 0; j < n && !dup; j++)
-                dup = out[j] == o;
-            if (!dup) {
-                if (n == cap)
-                    n = -1 - cap; /* counted only */
-                if (n >= 0)
-                    out[n++] = o;
-            }
+            if (o != p && idset_add(&seen, o) && n++ < cap)
+                out[n - 1] = o;
         }
+    if (seen.slot != setbuf)
+        free(seen.slot);
     if (star != buf)
         free(star);
-    return n;
+    return n <= cap ? n : -1 - cap; /* more than cap: a failure */
 }
 
 /* Neighbours are found once: the first SLOT go into a fixed slice per point,
