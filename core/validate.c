@@ -61,6 +61,8 @@ typedef struct grid {
         uint32_t tag;      /* high half of the cell's hash */
     } *slot;               /* open-addressing hash table of the cells */
     uint64_t mask;
+    uint64_t *occ;         /* bit per hash value: some cell there is filled */
+    uint64_t occ_mask;     /* number of bits - 1 */
 } grid;
 
 static uint64_t mix64(uint64_t z)
@@ -76,11 +78,19 @@ static uint64_t key_hash(const int64_t *k)
                  ^ mix64((uint64_t)k[2] + 0x9e3779b97f4a7c15ULL)));
 }
 
-/* Slot of the cell with key k: the one holding it, or the empty one where
- * it would go. The tags spare most reads of the keys of other cells. */
-static uint64_t grid_find(const grid *g, const int64_t *k)
+/* Occupancy bit of a hash: its high half first, as the slot index uses
+ * the low bits. */
+static uint64_t occ_bit(const grid *g, uint64_t hash)
 {
-    uint64_t hash = key_hash(k), h = hash & g->mask;
+    return (hash >> 32 | hash << 32) & g->occ_mask;
+}
+
+/* Slot of the cell with key k (hash = key_hash(k)): the one holding it, or
+ * the empty one where it would go. The tags spare most reads of the keys
+ * of other cells. */
+static uint64_t grid_find(const grid *g, const int64_t *k, uint64_t hash)
+{
+    uint64_t h = hash & g->mask;
     uint32_t tag = (uint32_t)(hash >> 32);
     while (g->slot[h].pt >= 0) {
         if (g->slot[h].tag == tag) {
@@ -190,13 +200,15 @@ static int grid_fill(grid *g, int32_t np, dl_err *err)
     for (int32_t i = 0; i < np; i++) {
         int64_t *k = g->key + 3 * (int64_t)i;
         point_key(g, i, k, g->side + 3 * (int64_t)i);
-        uint64_t h = grid_find(g, k);
+        uint64_t hash = key_hash(k), h = grid_find(g, k, hash);
         g->next[i] = g->slot[h].pt;
         for (int32_t q = g->slot[h].pt; q >= 0; q = g->next[q])
             if (rel_d2(g, q, i) < NEAR_REL * NEAR_REL)
                 return report_pair(g, q, i, err);
         g->slot[h].pt = i;
-        g->slot[h].tag = (uint32_t)(key_hash(k) >> 32);
+        g->slot[h].tag = (uint32_t)(hash >> 32);
+        uint64_t b = occ_bit(g, hash);
+        g->occ[b >> 6] |= 1ull << (b & 63);
     }
     return DL_OK;
 }
@@ -204,7 +216,9 @@ static int grid_fill(grid *g, int32_t np, dl_err *err)
 /* Compares point i with the points of the 7 neighbouring cells across the
  * faces it is nearer to (a point of any other cell is more than tol away;
  * a close pair with one point far from the shared face is seen from the
- * other point's side). */
+ * other point's side). Nearly all of those cells are empty, and the
+ * occupancy bits, 16 per point, say so without a cache miss in the table
+ * (8 times larger) for most of them. */
 static int grid_cross(const grid *g, int32_t i, dl_err *err)
 {
     const int64_t *k = g->key + 3 * (int64_t)i;
@@ -222,7 +236,10 @@ static int grid_cross(const grid *g, int32_t i, dl_err *err)
         }
         if (skip)
             continue;
-        uint64_t h = grid_find(g, nk);
+        uint64_t hash = key_hash(nk), b = occ_bit(g, hash);
+        if (!(g->occ[b >> 6] >> (b & 63) & 1))
+            continue;
+        uint64_t h = grid_find(g, nk, hash);
         for (int32_t q = g->slot[h].pt; q >= 0; q = g->next[q])
             if (q != i && rel_d2(g, q, i) < NEAR_REL * NEAR_REL)
                 return report_pair(g, q < i ? q : i, q < i ? i : q, err);
@@ -241,12 +258,14 @@ static int check_duplicates(const double *xyz, int32_t np, int periodic,
     while (size < 2 * (uint64_t)np)
         size <<= 1;
     g.mask = size - 1;
+    g.occ_mask = 8 * size - 1;
     g.key = malloc((size_t)np * 3 * sizeof *g.key);
     g.side = malloc((size_t)np * 3 * sizeof *g.side);
     g.next = malloc((size_t)np * sizeof *g.next);
     g.slot = malloc((size_t)size * sizeof *g.slot);
+    g.occ = calloc((size_t)size / 8, sizeof *g.occ);
     if (g.key == NULL || g.side == NULL || g.next == NULL
-        || g.slot == NULL) {
+        || g.slot == NULL || g.occ == NULL) {
         rc = dl_err_set(err, DL_ENOMEM, "points: out of memory checking "
                         "%d points for duplicates", (int)np);
         goto done;
@@ -260,6 +279,7 @@ done:
     free(g.side);
     free(g.next);
     free(g.slot);
+    free(g.occ);
     return rc;
 }
 
