@@ -153,27 +153,90 @@ static int cmp_tetrec(const void *pa, const void *pb)
     return memcmp(a->off, b->off, sizeof a->off);
 }
 
+/* Tet t of m as a record, in its canonical rotation. */
+static void canonical_rec(const dl_mesh *m, int32_t t, tetrec *r)
+{
+    memcpy(r->v, m->tet + 4 * (size_t)t, sizeof r->v);
+    if (m->offset != NULL)
+        memcpy(r->off, m->offset + 12 * (size_t)t, sizeof r->off);
+    else
+        memset(r->off, 0, sizeof r->off);
+    rotate_canonical(r);
+}
+
+/* Sorts a run of records: by insertion when short, as the runs of one
+ * least vertex are (about 6 tets). */
+static void sort_run(tetrec *r, int32_t n)
+{
+    if (n > 32) {
+        qsort(r, (size_t)n, sizeof *r, cmp_tetrec);
+        return;
+    }
+    for (int32_t i = 1; i < n; i++) {
+        tetrec x = r[i];
+        int32_t j = i;
+        for (; j > 0 && cmp_tetrec(&r[j - 1], &x) > 0; j--)
+            r[j] = r[j - 1];
+        r[j] = x;
+    }
+}
+
+/* Counting sort on the least vertex, then each run sorted alone: linear
+ * time, where one qsort was 40% of the output phase. The order is the
+ * same (cmp_tetrec is total; equal records are equal bytes). Fails over to
+ * one qsort when an index is out of range, which counting cannot hold.
+ * start: np + 1 counters. */
+static void sort_records(const dl_mesh *m, tetrec *r, int32_t *start)
+{
+    int ranged = 1;
+    for (int32_t t = 0; t < m->nt && ranged; t++) {
+        const int32_t *v = m->tet + 4 * (size_t)t;
+        int32_t lo = v[0];
+        for (int k = 1; k < 4; k++)
+            lo = v[k] < lo ? v[k] : lo;
+        ranged = lo >= 0 && lo < m->np;
+        if (ranged)
+            start[lo + 1]++;
+    }
+    if (!ranged) {
+        for (int32_t t = 0; t < m->nt; t++)
+            canonical_rec(m, t, &r[t]);
+        qsort(r, (size_t)m->nt, sizeof *r, cmp_tetrec);
+        return;
+    }
+    for (int32_t i = 0; i < m->np; i++)
+        start[i + 1] += start[i];
+    for (int32_t t = 0; t < m->nt; t++) {
+        tetrec x;
+        canonical_rec(m, t, &x);
+        r[start[x.v[0]]++] = x; /* v[0]: the least index */
+    }
+    /* the fill moved each start to the next: runs end there */
+    for (int32_t i = 0, from = 0; i < m->np; i++) {
+        sort_run(r + from, start[i] - from);
+        from = start[i];
+    }
+}
+
 int dl_mesh_sort(dl_mesh *m)
 {
     if (m->nt == 0)
         return DL_OK;
     tetrec *r = malloc((size_t)m->nt * sizeof *r);
-    if (r == NULL)
+    int32_t *start = calloc((size_t)(m->np > 0 ? m->np : 0) + 1,
+                            sizeof *start);
+    if (r == NULL || start == NULL) {
+        free(r);
+        free(start);
         return DL_ENOMEM;
-    for (int32_t t = 0; t < m->nt; t++) {
-        memcpy(r[t].v, m->tet + 4 * (size_t)t, sizeof r[t].v);
-        if (m->offset != NULL)
-            memcpy(r[t].off, m->offset + 12 * (size_t)t, sizeof r[t].off);
-        else
-            memset(r[t].off, 0, sizeof r[t].off);
-        rotate_canonical(&r[t]);
     }
-    qsort(r, (size_t)m->nt, sizeof *r, cmp_tetrec);
+    sort_records(m, r, start);
     for (int32_t t = 0; t < m->nt; t++) {
         memcpy(m->tet + 4 * (size_t)t, r[t].v, sizeof r[t].v);
         if (m->offset != NULL)
             memcpy(m->offset + 12 * (size_t)t, r[t].off, sizeof r[t].off);
     }
     free(r);
+    free(start);
     return DL_OK;
 }

@@ -398,6 +398,24 @@ static void test_mesh(void)
     CHECK(dl_mesh_validate(NULL, NULL) == DL_EINPUT, "NULL mesh");
 }
 
+/* Are m's tets strictly ascending by vertices, then offsets (the order
+ * dl_mesh_sort promises, which is unique for distinct tets)? */
+static int ascending(const dl_mesh *m)
+{
+    for (int32_t t = 1; t < m->nt; t++) {
+        int c = 0;
+        for (int k = 0; k < 4 && c == 0; k++) {
+            int32_t x = m->tet[4 * (t - 1) + k], y = m->tet[4 * t + k];
+            c = (x > y) - (x < y);
+        }
+        if (c == 0 && m->offset != NULL)
+            c = memcmp(m->offset + 12 * (t - 1), m->offset + 12 * t, 12);
+        if (c >= 0)
+            return 0;
+    }
+    return 1;
+}
+
 /* dl_mesh_sort: the same bytes from any rotation and order of the same
  * tets, orientation kept, tets ascending with the least vertex first. */
 static void test_mesh_sort(void)
@@ -461,9 +479,50 @@ static void test_mesh_sort(void)
         }
         CHECK(bad == 0, "periodic %d: %d tets badly oriented or out of "
               "order", periodic, bad);
+        CHECK(ascending(&a), "periodic %d: tets not strictly ascending",
+              periodic);
         dl_mesh_free(&a);
         dl_mesh_free(&b);
         free(x);
+    }
+}
+
+/* dl_mesh_sort on tets (not a mesh: sorting looks at indices only) where
+ * one vertex is the least of many, and then with an index out of range:
+ * both must still come out strictly ascending, turned least first. */
+static void test_mesh_sort_runs(void)
+{
+    enum { NT = 300, NP = 40 };
+    static const int even[4][4] = {
+        {0, 1, 2, 3}, {1, 0, 3, 2}, {2, 3, 0, 1}, {3, 2, 1, 0}};
+    for (int wild = 0; wild <= 1; wild++) {
+        dl_mesh m = {0};
+        m.np = NP;
+        m.nt = NT;
+        m.tet = malloc(4 * sizeof *m.tet * NT);
+        int32_t t = 0;
+        /* distinct triples a < b < c of 6..NP-1, least vertex 0 for the
+         * first 200 tets, then 1..5; stored turned and in reverse */
+        for (int32_t a = 6; a < NP && t < NT; a++)
+            for (int32_t b = a + 1; b < NP && t < NT; b++)
+                for (int32_t c = b + 1; c < NP && t < NT; c++, t++) {
+                    int32_t v[4] = {t < 200 ? 0 : 1 + t % 5, a, b, c};
+                    int32_t *w = m.tet + 4 * (NT - 1 - t);
+                    for (int k = 0; k < 4; k++)
+                        w[k] = v[even[t % 4][k]];
+                }
+        if (wild)
+            m.tet[4 * 7 + 2] = NP + 5; /* out of range: one qsort */
+        CHECK(dl_mesh_sort(&m) == DL_OK && ascending(&m),
+              "wild %d: tets not strictly ascending", wild);
+        int first = 1;
+        for (int32_t u = 0; u < NT; u++) {
+            const int32_t *v = m.tet + 4 * u;
+            first &= v[0] < v[1] && v[0] < v[2] && v[0] < v[3] &&
+                     v[1] < v[2] && v[1] < v[3];
+        }
+        CHECK(first, "wild %d: a tet not turned least first", wild);
+        free(m.tet);
     }
 }
 
@@ -479,6 +538,7 @@ int main(void)
     test_good_sets();
     test_mesh();
     test_mesh_sort();
+    test_mesh_sort_runs();
     test_large();
     TEST_REPORT("test_validate");
 }
