@@ -125,6 +125,30 @@ static double min_half_chord2(const shape *s, double sign)
     return best;
 }
 
+/* Both of min_half_chord2's values in one pass over the pairs: *sum with
+ * sign +1, *diff with sign -1. The same bits, as 1 * v is v and u + -v is
+ * u - v exactly. */
+static void min_half_chords2(const shape *s, double *sum, double *diff)
+{
+    double bs = 1.0, bd = 1.0;
+    for (int k = 0; k < 6; k++) {
+        const double *u = s->unit[face_pair[k][0]];
+        const double *v = s->unit[face_pair[k][1]];
+        double x = u[0] + v[0], y = u[1] + v[1], z = u[2] + v[2];
+        double h = 0.25 * (x * x + y * y + z * z);
+        if (h < bs)
+            bs = h;
+        x = u[0] - v[0];
+        y = u[1] - v[1];
+        z = u[2] - v[2];
+        h = 0.25 * (x * x + y * y + z * z);
+        if (h < bd)
+            bd = h;
+    }
+    *sum = bs;
+    *diff = bd;
+}
+
 static double half_angle_deg(double h2)
 {
     double r = sqrt(h2);
@@ -184,14 +208,17 @@ void dl_tet_quality(const double *a, const double *b, const double *c,
         q->rho = INFINITY;
         return;
     }
-    q->min_dihedral = half_angle_deg(min_half_chord2(&s, 1.0));
-    q->max_dihedral = 180.0 - half_angle_deg(min_half_chord2(&s, -1.0));
+    double sum, diff;
+    min_half_chords2(&s, &sum, &diff);
+    q->min_dihedral = half_angle_deg(sum);
+    q->max_dihedral = 180.0 - half_angle_deg(diff);
     double l2 = shortest_edge2(&s);
     double l = sqrt(l2);
     q->sigma = s.det / 6.0 / (l2 * l);
     q->sigma_norm = q->sigma / DL_SIGMA_REGULAR;
     q->rho = sqrt(circumradius2(&s) / l2);
-    q->volume = ldexp(s.det / 6.0, 3 * s.ex);
+    /* ldexp by 0 is the identity: only scaled tets need the call */
+    q->volume = s.ex != 0 ? ldexp(s.det / 6.0, 3 * s.ex) : s.det / 6.0;
 }
 
 void dl_quality_init(dl_quality *q)
