@@ -1040,7 +1040,27 @@ static int moved_by_others(const repair *r, const worker *o, const patch *m)
     return 0;
 }
 
-/* Replays move m of worker o on w's copy. */
+/* Makes move m of worker o again on w's copy, in a transaction. */
+static int remake(const repair *r, worker *w, const patch *m)
+{
+    int rc = DL_OK;
+    dl_tri_begin(w->sp.tri);
+    for (int k = 0; k < m->npts && rc == DL_OK; k++)
+        rc = dl_space_move(&w->sp, m->pts[k], m->x[k], NULL);
+    if (rc == DL_OK)
+        rc = grow_cache(w);
+    if (rc != DL_OK) {
+        dl_tri_rollback(w->sp.tri);
+        return rc;
+    }
+    cache_made(r->e, w);
+    dl_tri_commit(w->sp.tri);
+    return DL_OK;
+}
+
+/* Replays move m of worker o on w's copy: takes over its tets, or makes
+ * it again where they do not hold here. No transaction: a failure is
+ * fatal to the run. */
 static int replay(const repair *r, worker *w, const worker *o,
                   const patch *m)
 {
@@ -1048,33 +1068,18 @@ static int replay(const repair *r, worker *w, const worker *o,
     if (made == NULL)
         return DL_ENOMEM;
     w->made = made;
+    if (moved_by_others(r, o, m))
+        return remake(r, w, m);
     const int32_t *tup = o->tup + 4 * (size_t)m->tup;
-    int remade = 1, rc;
-    dl_tri_begin(w->sp.tri);
-    if (moved_by_others(r, o, m)) {
-        rc = DL_OK;
-        for (int k = 0; k < m->npts && rc == DL_OK; k++)
-            rc = dl_space_move(&w->sp, m->pts[k], m->x[k], NULL);
-    } else {
-        rc = dl_space_replay(&w->sp, m->npts, m->pts, &m->x[0][0], m->nk,
-                             tup, m->nc, tup + 4 * (size_t)m->nk, made,
-                             &remade);
-    }
+    int rc = dl_space_replay(&w->sp, m->npts, m->pts, &m->x[0][0], m->nk,
+                             tup, m->nc, tup + 4 * (size_t)m->nk, made);
+    if (rc == DL_EGEOM || rc == DL_EINTERNAL)
+        return remake(r, w, m);
     if (rc == DL_OK)
         rc = grow_cache(w);
-    if (rc != DL_OK) {
-        dl_tri_rollback(w->sp.tri);
-        return rc;
-    }
-    if (remade) { /* made again here: the tets are the transaction's */
-        cache_made(r->e, w);
-        dl_tri_commit(w->sp.tri);
-        return DL_OK;
-    }
-    for (int32_t k = 0; k < m->nc; k++)
+    for (int32_t k = 0; rc == DL_OK && k < m->nc; k++)
         w->q[made[k]] = o->tq[m->q + k];
-    dl_tri_commit(w->sp.tri);
-    return DL_OK;
+    return rc;
 }
 
 /* Replays on worker kw's copy the moves the other workers made, in the

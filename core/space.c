@@ -439,12 +439,10 @@ static int vertices_of(const dl_space *s, int npts, const int32_t *pts,
 
 int dl_space_replay(dl_space *s, int npts, const int32_t *pts,
                     const double *xyz, int32_t nk, const int32_t *kill,
-                    int32_t nc, const int32_t *make, int32_t *out,
-                    int *remade)
+                    int32_t nc, const int32_t *make, int32_t *out)
 {
     int32_t ids[DL_REPLAY_POINTS * DL_MAX_COPIES];
     double was[3 * DL_REPLAY_POINTS * DL_MAX_COPIES];
-    *remade = 0;
     if (npts < 1 || npts > DL_REPLAY_POINTS)
         return DL_EINTERNAL;
     int n = vertices_of(s, npts, pts, ids), rc = DL_OK;
@@ -461,14 +459,9 @@ int dl_space_replay(dl_space *s, int npts, const int32_t *pts,
     }
     if (rc == DL_OK)
         rc = dl_tri_replace(s->tri, nk, kill, nc, make, n, ids, out);
-    if (rc != DL_EGEOM && rc != DL_EINTERNAL)
-        return rc;
-    /* the tets do not hold here: back to the old places, and move */
-    *remade = 1;
-    for (int k = 0; k < n && rc != DL_ENOMEM; k++)
-        rc = dl_tri_place(s->tri, ids[k], was + 3 * k);
-    for (int k = 0; k < npts && rc != DL_ENOMEM; k++)
-        rc = dl_space_move(s, pts[k], xyz + 3 * k, NULL);
+    if (rc == DL_EGEOM || rc == DL_EINTERNAL) /* refused: as it was */
+        for (int k = 0; k < n; k++)
+            dl_tri_place(s->tri, ids[k], was + 3 * k);
     return rc;
 }
 

@@ -105,13 +105,14 @@ int dl_space_move(dl_space *s, int32_t i, const double p[3], dl_err *err);
  * their copies, and the tets change as dl_tri_replace says, the moved
  * vertices its seeds. That is cheaper than making the moves again, which
  * would compute what the other copy found already. When the tets do not
- * hold here (the copies differ where no zone guards them) the moves are
- * made again instead, and *remade is set. [fails: oom|geom] */
+ * hold here (DL_EGEOM, DL_EINTERNAL: the copies differ where the change
+ * is) nothing changes, and the moves must be made instead. Outside a
+ * transaction, a failure for memory leaves s broken. [fails: oom|geom|
+ * internal] */
 #define DL_REPLAY_POINTS 2
 int dl_space_replay(dl_space *s, int npts, const int32_t *pts,
                     const double *xyz, int32_t nk, const int32_t *kill,
-                    int32_t nc, const int32_t *make, int32_t *out,
-                    int *remade);
+                    int32_t nc, const int32_t *make, int32_t *out);
 
 /* Bounded: is slot t an infinite tet? Then f receives the three vertices
  * of its hull facet and *behind the finite tet on the other side of it.
