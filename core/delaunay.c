@@ -1135,7 +1135,8 @@ int dl_tri_move(dl_tri *t, int32_t v, const double p[3], dl_err *err)
 
 enum { TUPLE_FREE = INT32_MIN };
 
-static int ivec_fill(ivec *v, int32_t n, int32_t x)
+/* Room for n elements in v, whatever it holds. */
+static int ivec_reserve(ivec *v, int32_t n)
 {
     if (n > v->cap) {
         int32_t *a = realloc(v->a, (size_t)n * sizeof *a);
@@ -1144,6 +1145,14 @@ static int ivec_fill(ivec *v, int32_t n, int32_t x)
         v->a = a;
         v->cap = n;
     }
+    return DL_OK;
+}
+
+/* v holds n copies of x. */
+static int ivec_fill(ivec *v, int32_t n, int32_t x)
+{
+    if (ivec_reserve(v, n) != DL_OK)
+        return DL_ENOMEM;
     for (int32_t i = 0; i < n; i++)
         v->a[i] = x;
     v->n = n;
@@ -1232,7 +1241,7 @@ static int find_tuples(dl_tri *t, int32_t nk, const int32_t *kill,
                        int nseed, const int32_t *seeds)
 {
     uint32_t mask = tuples_reset(t, nk);
-    if (mask == 0 || ivec_fill(&t->cav, nk, 0) != DL_OK ||
+    if (mask == 0 || ivec_reserve(&t->cav, nk) != DL_OK ||
         ivec_fill(&t->rslot, nk, -1) != DL_OK)
         return DL_ENOMEM;
     for (int32_t k = 0; k < nk; k++) {

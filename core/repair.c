@@ -481,26 +481,26 @@ static int record_move(const repair *r, worker *w, int npts,
         return DL_OK;
     for (int k = 0; k < npts; k++)
         r->moved[pts[k]] = r->epoch << 3 | (uint32_t)(w - r->w);
-    for (int32_t k = 0; k < dl_tri_nkilled(t); k++)
-        nk += dl_tri_killed_tet(t, k) != NULL;
-    if (log_room(w, nk, nc) != DL_OK)
+    /* room for every kill: those of tets made in the move are skipped */
+    if (log_room(w, dl_tri_nkilled(t), nc) != DL_OK)
         return DL_ENOMEM;
     patch *m = &w->log[w->nlog++];
     m->npts = npts;
     memcpy(m->pts, pts, (size_t)npts * sizeof *pts);
     memcpy(m->x, xs, (size_t)npts * sizeof m->x[0]);
     m->tup = w->ntup;
-    m->nk = nk;
     m->nc = nc;
     m->q = w->ntq;
     for (int32_t k = 0; k < dl_tri_nkilled(t); k++) {
         const int32_t *v = dl_tri_killed_tet(t, k);
         if (v != NULL) {
-            int32_t *u = w->tup + 4 * (size_t)w->ntup++;
+            int32_t *u = w->tup + 4 * (size_t)(w->ntup + nk++);
             memcpy(u, v, 4 * sizeof *u);
             dl_space_sort_tet(u);
         }
     }
+    m->nk = nk;
+    w->ntup += nk;
     for (int32_t k = 0; k < dl_tri_ncreated(t); k++)
         if (tv[4 * (size_t)c[k]] != DL_DEAD) {
             memcpy(w->tup + 4 * (size_t)w->ntup++, tv + 4 * (size_t)c[k],
