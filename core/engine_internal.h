@@ -110,8 +110,9 @@ int dl_repair_run(dl_engine *e);
 /* Peeling (bounded sets): removes the bad tets at the boundary, and those
  * that the removal exposes, until none is left; skip[slot] marks them.
  * Vertices flagged in skin (may be NULL) count as boundary from the start.
- * thr <= 0: the worst tet away from the boundary sets the bar (found on
- * threads threads). [fails: oom] */
+ * thr <= 0: the worst tet away from the boundary sets the bar, raised to
+ * DL_SKIN_DIHEDRAL or the worst tet with no boundary vertex, whichever is
+ * lower (found on threads threads). [fails: oom] */
 int dl_peel(const dl_space *s, double thr, const uint8_t *skin, int threads,
             uint8_t *skip, int32_t *npeeled);
 

@@ -100,17 +100,30 @@ static void initial_boundary(peeler *p, uint8_t *touch)
     }
 }
 
-/* The worst tet that does not touch the boundary (what the repair worked
- * on), or the skin's bar when every tet touches it (a tiny set); blocks of
- * slots in parallel, each with its own minimum. */
+/* The bar without a target. The worst tet that does not touch the
+ * boundary is what the repair reached, and peeling below it costs nothing
+ * in quality. But that tet often lies in the outer layer, next to the skin,
+ * with its vertices at the impact bound: there the repair stalls, and the
+ * bar would stay below the skin's own (a 100k jittered set: 17.09 degrees,
+ * 18.0002 with the skin's bar, 0.15% more tets peeled). So the bar is at
+ * least the skin's, unless the deep tets (no vertex on the boundary) are
+ * worse: peeling cannot lift the result above them, only eat into them.
+ * Found in blocks of slots in parallel, each with its own minima. */
 #define PEEL_BLOCK 65536
 
 typedef struct interior {
     const peeler *p;
     const uint8_t *touch;
-    double *min;  /* per block; 90 when it has no interior tet */
+    double *min;  /* per block, off the boundary; 90 when none */
+    double *deep; /* per block, no boundary vertex; 90 when none */
     uint8_t *any;
 } interior;
+
+static int deep_tet(const peeler *p, const int32_t *v)
+{
+    return !p->bvert[v[0]] && !p->bvert[v[1]] && !p->bvert[v[2]] &&
+           !p->bvert[v[3]];
+}
 
 static void interior_block(void *ctx, int32_t b)
 {
@@ -119,35 +132,41 @@ static void interior_block(void *ctx, int32_t b)
     int32_t lo = b * PEEL_BLOCK, hi = lo + PEEL_BLOCK;
     if (hi > dl_tri_nslots(s->tri))
         hi = dl_tri_nslots(s->tri);
-    double m = 90;
+    const int32_t *tv = dl_tri_tets(s->tri);
+    double m = 90, d = 90;
     for (int32_t t = lo; t < hi; t++)
         if (!in->touch[t] && dl_space_kept(s, t)) {
             double q = dl_space_min_dihedral(s, t);
             in->any[b] = 1;
-            if (q < m)
-                m = q;
+            m = q < m ? q : m;
+            if (q < d && deep_tet(in->p, tv + 4 * (size_t)t))
+                d = q;
         }
     in->min[b] = m;
+    in->deep[b] = d;
 }
 
-static int interior_min(const peeler *p, const uint8_t *touch, int threads,
-                        double *out)
+static int default_bar(const peeler *p, const uint8_t *touch, int threads,
+                       double *out)
 {
     int32_t nb = dl_tri_nslots(p->s->tri) / PEEL_BLOCK + 1;
     interior in = {p, touch, malloc((size_t)nb * sizeof(double)),
-                   calloc((size_t)nb, 1)};
+                   malloc((size_t)nb * sizeof(double)), calloc((size_t)nb, 1)};
     int rc = DL_ENOMEM;
-    if (in.min != NULL && in.any != NULL)
+    if (in.min != NULL && in.deep != NULL && in.any != NULL)
         rc = dl_parallel_for(threads, nb, interior_block, &in);
-    double m = 90;
+    double m = 90, d = 90;
     int any = 0;
     for (int32_t b = 0; rc == DL_OK && b < nb; b++)
         if (in.any[b]) {
             any = 1;
             m = in.min[b] < m ? in.min[b] : m;
+            d = in.deep[b] < d ? in.deep[b] : d;
         }
-    *out = any ? m : DL_SKIN_DIHEDRAL;
+    double skin = d < DL_SKIN_DIHEDRAL ? d : DL_SKIN_DIHEDRAL;
+    *out = !any ? DL_SKIN_DIHEDRAL : m > skin ? m : skin;
     free(in.min);
+    free(in.deep);
     free(in.any);
     return rc;
 }
@@ -168,7 +187,7 @@ int dl_peel(const dl_space *s, double thr, const uint8_t *skin, int threads,
     for (int32_t v = 0; skin != NULL && v < dl_tri_npoints(s->tri); v++)
         p.bvert[v] = skin[v];
     initial_boundary(&p, touch);
-    if (p.thr <= 0 && (rc = interior_min(&p, touch, threads, &p.thr)))
+    if (p.thr <= 0 && (rc = default_bar(&p, touch, threads, &p.thr)))
         goto done;
     for (int32_t t = 0; t < ns; t++)
         if (touch[t])

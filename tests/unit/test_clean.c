@@ -515,6 +515,118 @@ static void test_box_faces(void)
     free(x);
 }
 
+/* The faces of a bounded output that only one tet has, as sorted vertex
+ * triples, sorted: the boundary of what peeling left. */
+static int tri_cmp(const void *pa, const void *pb)
+{
+    const int32_t *a = pa, *b = pb;
+    for (int i = 0; i < 3; i++)
+        if (a[i] != b[i])
+            return a[i] < b[i] ? -1 : 1;
+    return 0;
+}
+
+static int id_cmp(const void *pa, const void *pb)
+{
+    int32_t a = *(const int32_t *)pa, b = *(const int32_t *)pb;
+    return (a > b) - (a < b);
+}
+
+static int32_t *all_faces(const dl_mesh *m)
+{
+    int32_t *f = malloc((size_t)m->nt * 12 * sizeof *f + 1);
+    for (int32_t t = 0; f != NULL && t < m->nt; t++)
+        for (int k = 0; k < 4; k++) {
+            int32_t *g = f + 12 * (size_t)t + 3 * k, n = 0;
+            for (int j = 0; j < 4; j++)
+                if (j != k)
+                    g[n++] = m->tet[4 * (size_t)t + j];
+            qsort(g, 3, sizeof *g, id_cmp);
+        }
+    if (f != NULL)
+        qsort(f, 4 * (size_t)m->nt, 3 * sizeof *f, tri_cmp);
+    return f;
+}
+
+static int on_boundary(const int32_t *faces, int32_t nf, const int32_t g[3])
+{
+    const int32_t *hit = bsearch(g, faces, (size_t)nf, 3 * sizeof *g,
+                                 tri_cmp);
+    if (hit == NULL)
+        return 0;
+    int32_t k = (int32_t)((hit - faces) / 3), n = 0;
+    while (k > 0 && tri_cmp(faces + 3 * (size_t)(k - 1), g) == 0)
+        k--;
+    while (k + n < nf && tri_cmp(faces + 3 * (size_t)(k + n), g) == 0)
+        n++;
+    return n == 1;
+}
+
+/* Without a target, peeling must not stop below 18 degrees at the
+ * boundary while the tets deep inside (no vertex on the output's
+ * boundary) are better: the repair stalls in the outer layer, next to the
+ * skin, and a bar set by the worst tet off the boundary left tets of 17.9
+ * degrees there (this set, phi 0.17) although every deep tet had 19.2.
+ * Judged on the output alone: its boundary faces, from the tets. */
+static void test_default_bar(void)
+{
+    int32_t np = 0;
+    double *x = NULL;
+    dl_err e = {0, ""};
+    CHECK(dl_gen_points(DL_GEN_JITTERED, set_size(), 0.3, 0, 3, &x, &np,
+                        &e) == DL_OK, "gen: %s", e.msg);
+    dl_options o;
+    dl_result res;
+    options(&o, 0, 0.17, 2);
+    o.target_dihedral = 0;
+    o.time_limit = 0;
+    o.seed = 1;
+    if (x == NULL || !run_clean(x, np, &o, &res, "default bar")) {
+        free(x);
+        return;
+    }
+    const dl_mesh *m = &res.mesh;
+    int32_t *faces = all_faces(m), nf = 4 * m->nt;
+    uint8_t *bv = calloc((size_t)m->np + 1, 1);
+    double *q = malloc((size_t)m->nt * sizeof *q + 1);
+    CHECK(faces != NULL && bv != NULL && q != NULL, "default bar: oom");
+    double deep = 90, at_boundary = 90;
+    for (int32_t t = 0; faces && bv && q && t < m->nt; t++) {
+        const int32_t *v = m->tet + 4 * (size_t)t;
+        q[t] = chk_tet_min_dihedral(m->xyz + 3 * (size_t)v[0],
+                                    m->xyz + 3 * (size_t)v[1],
+                                    m->xyz + 3 * (size_t)v[2],
+                                    m->xyz + 3 * (size_t)v[3]);
+        for (int k = 0; k < 4; k++) {
+            int32_t g[3], n = 0;
+            for (int j = 0; j < 4; j++)
+                if (j != k)
+                    g[n++] = v[j];
+            qsort(g, 3, sizeof *g, id_cmp);
+            if (on_boundary(faces, nf, g)) {
+                at_boundary = fmin(at_boundary, q[t]);
+                bv[g[0]] = bv[g[1]] = bv[g[2]] = 1;
+            }
+        }
+    }
+    for (int32_t t = 0; faces && bv && q && t < m->nt; t++) {
+        const int32_t *v = m->tet + 4 * (size_t)t;
+        if (!bv[v[0]] && !bv[v[1]] && !bv[v[2]] && !bv[v[3]])
+            deep = fmin(deep, q[t]);
+    }
+    printf("default bar: worst tet at the boundary %.4f, deep %.4f\n",
+           at_boundary, deep);
+    CHECK(at_boundary >= fmin(TARGET, deep) - 1e-9, "default bar: a "
+          "boundary tet of %.6f degrees left, deep tets %.6f", at_boundary,
+          deep);
+    CHECK(res.n_peeled > 0, "default bar: nothing peeled");
+    free(faces);
+    free(bv);
+    free(q);
+    dl_result_free(&res);
+    free(x);
+}
+
 /* The probe is only a faster way to the same decisions: with it turned
  * off (every candidate inserted and undone) the output must be the same,
  * bit for bit. Bounded sets move their hull and skin (and this one makes a
@@ -701,6 +813,7 @@ int main(void)
     test_pair_moves();
     test_good_input();
     test_box_faces();
+    test_default_bar();
     test_probe_same();
     TEST_REPORT("test_clean");
 }
