@@ -7,9 +7,12 @@
  * skin vertices count as boundary from the start, so that what the repair
  * left to peeling is peeled). Each peel
  * exposes more faces and vertices, so the boundary moves in until every tet
- * that touches it is good. The order is a FIFO from slot order, so the
- * result is deterministic. */
+ * that touches it is good. Then a bad tet that one good tet shields from the
+ * boundary goes too, with the good tets between (mark_shields), and the
+ * boundary moves in again. The peeled set is the closure of these rules,
+ * whatever the order, so the result does not depend on slot order. */
 #include <stdlib.h>
+#include <string.h>
 
 #include "engine_internal.h"
 
@@ -74,6 +77,57 @@ static void peel_one(peeler *p, int32_t t)
         enqueue(p, nb[4 * (size_t)t + i] >> 2);
     for (int i = 0; i < 4; i++)
         expose_vertex(p, tv[i]);
+}
+
+/* Drains the FIFO: peels every bad tet that touches the boundary, and
+ * those that this exposes; returns how many. */
+static int32_t peel_closure(peeler *p)
+{
+    int32_t peeled = 0;
+    while (p->count > 0) {
+        int32_t t = p->ring[p->head];
+        p->head = (p->head + 1) % p->cap;
+        p->count--;
+        p->queued[t] = 0;
+        if (p->skip[t] || !touches_boundary(p, t) ||
+            dl_space_min_dihedral(p->s, t) >= p->thr)
+            continue;
+        peel_one(p, t);
+        peeled++;
+    }
+    return peeled;
+}
+
+/* Bad tets one good tet away from the boundary. In the outer layer, where
+ * the repair stalls with points at the impact bound, a bad tet is often
+ * shielded by a good one that touches the boundary, and would stay (an
+ * unseen 100k jittered set kept one tet of 17.40 degrees so, under a good
+ * tet with a hull face). It goes with every neighbour of it that touches
+ * the boundary: all of them, so that no choice depends on slot order.
+ * Such a tet shares a face with its shield, so it has two boundary vertices
+ * at least: that test comes before the angle. Marks the shields in mark;
+ * returns how many. */
+static int32_t mark_shields(const peeler *p, uint8_t *mark)
+{
+    const int32_t *tv = dl_tri_tets(p->s->tri), *nb = dl_tri_nbrs(p->s->tri);
+    int32_t ns = dl_tri_nslots(p->s->tri), n = 0;
+    for (int32_t t = 0; t < ns; t++) {
+        const int32_t *v = tv + 4 * (size_t)t;
+        if (p->skip[t] || !dl_space_kept(p->s, t) ||
+            p->bvert[v[0]] + p->bvert[v[1]] + p->bvert[v[2]] +
+                    p->bvert[v[3]] < 2 ||
+            dl_space_min_dihedral(p->s, t) >= p->thr)
+            continue;
+        for (int i = 0; i < 4; i++) {
+            int32_t m = nb[4 * (size_t)t + i] >> 2;
+            if (!mark[m] && !p->skip[m] && dl_space_kept(p->s, m) &&
+                touches_boundary(p, m)) {
+                mark[m] = 1;
+                n++;
+            }
+        }
+    }
+    return n;
 }
 
 /* The boundary at the start, in sequential passes over the slots (looking
@@ -192,17 +246,15 @@ int dl_peel(const dl_space *s, double thr, const uint8_t *skin, int threads,
     for (int32_t t = 0; t < ns; t++)
         if (touch[t])
             enqueue(&p, t);
-    int32_t peeled = 0;
-    while (p.count > 0) {
-        int32_t t = p.ring[p.head];
-        p.head = (p.head + 1) % p.cap;
-        p.count--;
-        p.queued[t] = 0;
-        if (skip[t] || !touches_boundary(&p, t) ||
-            dl_space_min_dihedral(s, t) >= p.thr)
-            continue;
-        peel_one(&p, t);
-        peeled++;
+    int32_t peeled = peel_closure(&p), k;
+    memset(touch, 0, (size_t)ns + 1); /* from here: the shields */
+    while ((k = mark_shields(&p, touch)) > 0) {
+        for (int32_t t = 0; t < ns; t++)
+            if (touch[t]) {
+                touch[t] = 0;
+                peel_one(&p, t);
+            }
+        peeled += k + peel_closure(&p);
     }
     *npeeled = peeled;
     rc = DL_OK;

@@ -133,14 +133,38 @@ static void quad_of(const int32_t *t, quad *q)
         }
 }
 
+/* Vertex triples, compared lexicographically. */
+static int tri_cmp(const void *pa, const void *pb)
+{
+    const int32_t *a = pa, *b = pb;
+    for (int i = 0; i < 3; i++)
+        if (a[i] != b[i])
+            return a[i] < b[i] ? -1 : 1;
+    return 0;
+}
+
+/* Face k of sorted quad q, sorted: its other three vertices. */
+static void quad_face(const quad *q, int k, int32_t f[3])
+{
+    for (int j = 0, n = 0; j < 4; j++)
+        if (j != k)
+            f[n++] = q->v[j];
+}
+
+
 /* The tets TetGen has and the output lacks are the peeled ones: there
- * must be n_peeled of them, each a sliver below the target, and (when the
- * target is promised) at most 3% of all. */
+ * must be n_peeled of them, each a sliver below the target or a shield (a
+ * good tet sharing a face with a peeled sliver: peeling takes the good tets
+ * that stand between a sliver and the boundary), and (when the target is
+ * promised) at most 12% of all. */
 static void check_peeled(const dl_mesh *m, const int32_t *tg, int32_t ntg,
                          int32_t n_peeled, int want_target, const char *label)
 {
     quad *have = malloc(sizeof *have * (size_t)m->nt + 1);
-    int32_t missing = 0, good_missing = 0;
+    quad *gone = malloc(sizeof *gone * (size_t)ntg + 1);
+    uint8_t *good = malloc((size_t)ntg + 1);
+    int32_t *bad_faces = malloc(12 * sizeof *bad_faces * (size_t)ntg + 1);
+    int32_t missing = 0, nbf = 0, good_missing = 0, unshielding = 0;
     for (int32_t t = 0; t < m->nt; t++)
         quad_of(m->tet + 4 * t, &have[t]);
     qsort(have, (size_t)m->nt, sizeof *have, quad_cmp);
@@ -152,23 +176,42 @@ static void check_peeled(const dl_mesh *m, const int32_t *tg, int32_t ntg,
         const double *p[4];
         for (int k = 0; k < 4; k++)
             p[k] = m->xyz + 3 * tg[4 * t + k];
-        missing++;
-        good_missing += chk_tet_min_dihedral(p[0], p[1], p[2], p[3])
+        gone[missing] = q;
+        good[missing] = chk_tet_min_dihedral(p[0], p[1], p[2], p[3])
                       >= TARGET + 1e-9;
+        good_missing += good[missing];
+        for (int k = 0; !good[missing] && k < 4; k++)
+            quad_face(&q, k, bad_faces + 3 * (size_t)nbf++);
+        missing++;
+    }
+    qsort(bad_faces, (size_t)nbf, 3 * sizeof *bad_faces, tri_cmp);
+    for (int32_t t = 0; t < missing; t++) {
+        int shields = 0;
+        for (int k = 0; good[t] && k < 4; k++) {
+            int32_t f[3];
+            quad_face(&gone[t], k, f);
+            shields |= bsearch(f, bad_faces, (size_t)nbf, 3 * sizeof *f,
+                               tri_cmp) != NULL;
+        }
+        unshielding += good[t] && !shields;
     }
     CHECK(missing == n_peeled, "%s: %d TetGen tets missing, %d peeled",
           label, (int)missing, (int)n_peeled);
-    CHECK(good_missing == 0, "%s: %d peeled tets were not slivers", label,
-          (int)good_missing);
+    CHECK(unshielding == 0, "%s: %d of %d good peeled tets shield no "
+          "peeled sliver", label, (int)unshielding, (int)good_missing);
     /* The issue asks for at most 3%; at 10k points the flat skin between
      * the convex hull and the outer layer of points is ~9% of the tets and
      * the engine peels it (see BENCHMARKS.md). This bound guards against a
      * regression, not the goal. */
-    printf("%s: peeled %d of %d tets (%.2f%%)\n", label, (int)n_peeled,
-           (int)ntg, 100.0 * n_peeled / (ntg > 0 ? ntg : 1));
+    printf("%s: peeled %d of %d tets (%.2f%%), %d of them shields\n", label,
+           (int)n_peeled, (int)ntg, 100.0 * n_peeled / (ntg > 0 ? ntg : 1),
+           (int)good_missing);
     CHECK(!want_target || n_peeled <= 0.12 * ntg, "%s: peeled %d of %d "
           "tets (> 12%%)", label, (int)n_peeled, (int)ntg);
     free(have);
+    free(gone);
+    free(good);
+    free(bad_faces);
 }
 
 /* The output is the Delaunay triangulation of its own points (minus the
@@ -515,59 +558,63 @@ static void test_box_faces(void)
     free(x);
 }
 
-/* The faces of a bounded output that only one tet has, as sorted vertex
- * triples, sorted: the boundary of what peeling left. */
-static int tri_cmp(const void *pa, const void *pb)
-{
-    const int32_t *a = pa, *b = pb;
-    for (int i = 0; i < 3; i++)
-        if (a[i] != b[i])
-            return a[i] < b[i] ? -1 : 1;
-    return 0;
-}
-
 static int id_cmp(const void *pa, const void *pb)
 {
     int32_t a = *(const int32_t *)pa, b = *(const int32_t *)pb;
     return (a > b) - (a < b);
 }
 
+/* Every face of a bounded output as (a, b, c, tet) with a < b < c, sorted:
+ * the oracle's own adjacency. */
 static int32_t *all_faces(const dl_mesh *m)
 {
-    int32_t *f = malloc((size_t)m->nt * 12 * sizeof *f + 1);
+    int32_t *f = malloc((size_t)m->nt * 16 * sizeof *f + 1);
     for (int32_t t = 0; f != NULL && t < m->nt; t++)
         for (int k = 0; k < 4; k++) {
-            int32_t *g = f + 12 * (size_t)t + 3 * k, n = 0;
+            int32_t *g = f + 16 * (size_t)t + 4 * k, n = 0;
             for (int j = 0; j < 4; j++)
                 if (j != k)
                     g[n++] = m->tet[4 * (size_t)t + j];
             qsort(g, 3, sizeof *g, id_cmp);
+            g[3] = t;
         }
     if (f != NULL)
-        qsort(f, 4 * (size_t)m->nt, 3 * sizeof *f, tri_cmp);
+        qsort(f, 4 * (size_t)m->nt, 4 * sizeof *f, tri_cmp);
     return f;
 }
 
-static int on_boundary(const int32_t *faces, int32_t nf, const int32_t g[3])
+/* The tets on face k of tet t: how many (1 on the boundary), the other
+ * one in *other (or -1). */
+static int face_tets(const dl_mesh *m, const int32_t *faces, int32_t t,
+                     int k, int32_t *other)
 {
-    const int32_t *hit = bsearch(g, faces, (size_t)nf, 3 * sizeof *g,
+    int32_t g[3], n = 0, nf = 4 * m->nt;
+    for (int j = 0; j < 4; j++)
+        if (j != k)
+            g[n++] = m->tet[4 * (size_t)t + j];
+    qsort(g, 3, sizeof *g, id_cmp);
+    const int32_t *hit = bsearch(g, faces, (size_t)nf, 4 * sizeof *g,
                                  tri_cmp);
+    *other = -1;
     if (hit == NULL)
         return 0;
-    int32_t k = (int32_t)((hit - faces) / 3), n = 0;
-    while (k > 0 && tri_cmp(faces + 3 * (size_t)(k - 1), g) == 0)
-        k--;
-    while (k + n < nf && tri_cmp(faces + 3 * (size_t)(k + n), g) == 0)
-        n++;
-    return n == 1;
+    int32_t i = (int32_t)((hit - faces) / 4), c = 0;
+    while (i > 0 && tri_cmp(faces + 4 * (size_t)(i - 1), g) == 0)
+        i--;
+    for (; i < nf && tri_cmp(faces + 4 * (size_t)i, g) == 0; i++, c++)
+        if (faces[4 * (size_t)i + 3] != t)
+            *other = faces[4 * (size_t)i + 3];
+    return c;
 }
 
 /* Without a target, peeling must not stop below 18 degrees at the
  * boundary while the tets deep inside (no vertex on the output's
- * boundary) are better: the repair stalls in the outer layer, next to the
- * skin, and a bar set by the worst tet off the boundary left tets of 17.9
- * degrees there (this set, phi 0.17) although every deep tet had 19.2.
- * Judged on the output alone: its boundary faces, from the tets. */
+ * boundary) are better, nor leave such a tet right behind a boundary tet.
+ * The repair stalls in the outer layer, next to the skin: a bar set by
+ * the worst tet off the boundary left tets of 17.94 degrees on this set
+ * (phi 0.17) although every deep tet had 19.19, and a good tet with a
+ * boundary face still shielded one of 17.93. Judged on the output alone:
+ * its boundary faces, from the tets. */
 static void test_default_bar(void)
 {
     int32_t np = 0;
@@ -586,42 +633,52 @@ static void test_default_bar(void)
         return;
     }
     const dl_mesh *m = &res.mesh;
-    int32_t *faces = all_faces(m), nf = 4 * m->nt;
+    int32_t *faces = all_faces(m);
     uint8_t *bv = calloc((size_t)m->np + 1, 1);
+    uint8_t *bt = calloc((size_t)m->nt + 1, 1);
     double *q = malloc((size_t)m->nt * sizeof *q + 1);
-    CHECK(faces != NULL && bv != NULL && q != NULL, "default bar: oom");
-    double deep = 90, at_boundary = 90;
-    for (int32_t t = 0; faces && bv && q && t < m->nt; t++) {
+    int ok = faces != NULL && bv != NULL && bt != NULL && q != NULL;
+    CHECK(ok, "default bar: oom");
+    double deep = 90, at_boundary = 90, behind = 90;
+    for (int32_t t = 0; ok && t < m->nt; t++) {
         const int32_t *v = m->tet + 4 * (size_t)t;
         q[t] = chk_tet_min_dihedral(m->xyz + 3 * (size_t)v[0],
                                     m->xyz + 3 * (size_t)v[1],
                                     m->xyz + 3 * (size_t)v[2],
                                     m->xyz + 3 * (size_t)v[3]);
         for (int k = 0; k < 4; k++) {
-            int32_t g[3], n = 0;
-            for (int j = 0; j < 4; j++)
-                if (j != k)
-                    g[n++] = v[j];
-            qsort(g, 3, sizeof *g, id_cmp);
-            if (on_boundary(faces, nf, g)) {
-                at_boundary = fmin(at_boundary, q[t]);
-                bv[g[0]] = bv[g[1]] = bv[g[2]] = 1;
+            int32_t other;
+            if (face_tets(m, faces, t, k, &other) == 1) {
+                bt[t] = 1;
+                for (int j = 0; j < 4; j++)
+                    bv[v[j]] |= j != k;
             }
         }
+        if (bt[t])
+            at_boundary = fmin(at_boundary, q[t]);
     }
-    for (int32_t t = 0; faces && bv && q && t < m->nt; t++) {
+    for (int32_t t = 0; ok && t < m->nt; t++) {
         const int32_t *v = m->tet + 4 * (size_t)t;
         if (!bv[v[0]] && !bv[v[1]] && !bv[v[2]] && !bv[v[3]])
             deep = fmin(deep, q[t]);
+        for (int k = 0; !bt[t] && q[t] < behind && k < 4; k++) {
+            int32_t other;
+            if (face_tets(m, faces, t, k, &other) == 2 && bt[other])
+                behind = fmin(behind, q[t]);
+        }
     }
-    printf("default bar: worst tet at the boundary %.4f, deep %.4f\n",
-           at_boundary, deep);
+    printf("default bar: worst tet at the boundary %.4f, right behind it "
+           "%.4f, deep %.4f\n", at_boundary, behind, deep);
     CHECK(at_boundary >= fmin(TARGET, deep) - 1e-9, "default bar: a "
           "boundary tet of %.6f degrees left, deep tets %.6f", at_boundary,
+          deep);
+    CHECK(behind >= fmin(TARGET, deep) - 1e-9, "default bar: a tet of "
+          "%.6f degrees left behind a boundary tet, deep tets %.6f", behind,
           deep);
     CHECK(res.n_peeled > 0, "default bar: nothing peeled");
     free(faces);
     free(bv);
+    free(bt);
     free(q);
     dl_result_free(&res);
     free(x);
