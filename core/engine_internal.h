@@ -103,15 +103,18 @@ int dl_repair_run(dl_engine *e);
  * 30 degrees is far beyond any sliver bar. */
 #define DL_REPAIR_CEILING 30.0
 
-/* Without a target, tets of a bounded set's skin below this many degrees
- * are left to peeling (repair.c, peel.c). */
-#define DL_SKIN_DIHEDRAL 18.0
+/* Where no target says otherwise, a tet below this many degrees counts as
+ * a sliver (the issue's bar): the skin of a bounded set is made of such
+ * tets and left to peeling (repair.c), peeling's bar is at least this
+ * (peel.c), and a repair whose worst tet is below it gives a stall more
+ * rounds before it stops (repair.c). */
+#define DL_SLIVER_DIHEDRAL 18.0
 
 /* Peeling (bounded sets): removes the bad tets at the boundary, and those
  * that the removal exposes, until none is left; skip[slot] marks them.
  * Vertices flagged in skin (may be NULL) count as boundary from the start.
  * thr <= 0: the worst tet away from the boundary sets the bar, raised to
- * DL_SKIN_DIHEDRAL or the worst tet with no boundary vertex, whichever is
+ * DL_SLIVER_DIHEDRAL or the worst tet with no boundary vertex, whichever is
  * lower (found on threads threads). [fails: oom] */
 int dl_peel(const dl_space *s, double thr, const uint8_t *skin, int threads,
             uint8_t *skip, int32_t *npeeled);

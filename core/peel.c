@@ -217,8 +217,8 @@ static int default_bar(const peeler *p, const uint8_t *touch, int threads,
             m = in.min[b] < m ? in.min[b] : m;
             d = in.deep[b] < d ? in.deep[b] : d;
         }
-    double skin = d < DL_SKIN_DIHEDRAL ? d : DL_SKIN_DIHEDRAL;
-    *out = !any ? DL_SKIN_DIHEDRAL : m > skin ? m : skin;
+    double skin = d < DL_SLIVER_DIHEDRAL ? d : DL_SLIVER_DIHEDRAL;
+    *out = !any ? DL_SLIVER_DIHEDRAL : m > skin ? m : skin;
     free(in.min);
     free(in.deep);
     free(in.any);

@@ -36,6 +36,14 @@
 #define REPAIR_ROUNDS 1000
 #define REPAIR_STEP 3.0  /* degrees above the worst tet, without target */
 #define REPAIR_PATIENCE 5 /* rounds without progress before giving up */
+#define REPAIR_PATIENCE_SLIVER 20 /* the same while the worst tet is below
+                           * DL_SLIVER_DIHEDRAL: a tet stuck there in the
+                           * outer layer of a bounded set can need 18
+                           * stalled rounds (36 candidate rotations per
+                           * point) before it gives way (an unseen 30k
+                           * jittered set: 14.83 -> 18.28 degrees, 2.4 ->
+                           * 5.0 s); past it, the remaining stalls only
+                           * polish, and would cost time for nothing */
 #define REPAIR_GAIN 0.1  /* progress: the worst rises this many degrees */
 #define REPAIR_SHRINK 0.2 /* or the shortfall below thr falls by this */
 #define REPAIR_BLOCK 4.0 /* block width, in mean point spacings */
@@ -1191,7 +1199,7 @@ static int workers_init(repair *r)
     if (rc == DL_OK)
         rc = mark_skin(e, e->opt->target_dihedral > 0
                               ? e->opt->target_dihedral
-                              : DL_SKIN_DIHEDRAL);
+                              : DL_SLIVER_DIHEDRAL);
     for (int32_t s = 0; rc == DL_OK && s < dl_tri_nslots(e->sp.tri); s++)
         r->w[0].q[s] = slot_quality(e, &e->sp, s);
     for (; rc == DL_OK && r->nw < nw; r->nw++) {
@@ -1281,8 +1289,10 @@ int dl_repair_run(dl_engine *e)
                        left <= (1 - REPAIR_SHRINK) * before);
         stalled = progress ? 0 : stalled + 1;
         gmin = after;
-        if (stalled == REPAIR_PATIENCE)
-            break; /* each round rotates the candidates: give it a few */
+        /* each round rotates the candidates and tries more: give it a few */
+        if (stalled >= (after < DL_SLIVER_DIHEDRAL ? REPAIR_PATIENCE_SLIVER
+                                                   : REPAIR_PATIENCE))
+            break;
     }
     if (r.round == REPAIR_ROUNDS)
         e->repair_stop = "round_limit";

@@ -610,11 +610,11 @@ static int face_tets(const dl_mesh *m, const int32_t *faces, int32_t t,
 /* Without a target, peeling must not stop below 18 degrees at the
  * boundary while the tets deep inside (no vertex on the output's
  * boundary) are better, nor leave such a tet right behind a boundary tet.
- * The repair stalls in the outer layer, next to the skin: a bar set by
- * the worst tet off the boundary left tets of 17.94 degrees on this set
- * (phi 0.17) although every deep tet had 19.19, and a good tet with a
- * boundary face still shielded one of 17.93. Judged on the output alone:
- * its boundary faces, from the tets. */
+ * The repair stalls in the outer layer, next to the skin: on this set
+ * (phi 0.16) a bar set by the worst tet off the boundary left boundary
+ * tets of 17.58 degrees although every deep tet had 20.57, and with the
+ * bar at 18 a good tet with a boundary face still shielded one of 17.57.
+ * Judged on the output alone: its boundary faces, from the tets. */
 static void test_default_bar(void)
 {
     int32_t np = 0;
@@ -624,7 +624,7 @@ static void test_default_bar(void)
                         &e) == DL_OK, "gen: %s", e.msg);
     dl_options o;
     dl_result res;
-    options(&o, 0, 0.17, 2);
+    options(&o, 0, 0.16, 2);
     o.target_dihedral = 0;
     o.time_limit = 0;
     o.seed = 1;
@@ -681,6 +681,117 @@ static void test_default_bar(void)
     free(bt);
     free(q);
     dl_result_free(&res);
+    free(x);
+}
+
+/* ---------- a generator that is not ours ---------- */
+
+/* Python's random.Random(seed) for a small int seed: MT19937 seeded by
+ * init_by_array({seed}), random() from two draws (53 bits). The jittered
+ * sets below are the ones a throwaway Python script made, which found the
+ * stalls; desliver gen never made one like them in thirty seeds. */
+typedef struct mt {
+    uint32_t s[624];
+    int i;
+} mt;
+
+static void mt_seed(mt *m, uint32_t key)
+{
+    m->s[0] = 19650218u;
+    for (int i = 1; i < 624; i++)
+        m->s[i] = 1812433253u * (m->s[i - 1] ^ (m->s[i - 1] >> 30)) +
+                  (uint32_t)i;
+    int i = 1;
+    for (int k = 624; k > 0; k--) { /* init_by_array, key length 1 */
+        m->s[i] = (m->s[i] ^ ((m->s[i - 1] ^ (m->s[i - 1] >> 30)) *
+                              1664525u)) + key;
+        if (++i >= 624) {
+            m->s[0] = m->s[623];
+            i = 1;
+        }
+    }
+    for (int k = 623; k > 0; k--) {
+        m->s[i] = (m->s[i] ^ ((m->s[i - 1] ^ (m->s[i - 1] >> 30)) *
+                              1566083941u)) - (uint32_t)i;
+        if (++i >= 624) {
+            m->s[0] = m->s[623];
+            i = 1;
+        }
+    }
+    m->s[0] = 0x80000000u;
+    m->i = 624;
+}
+
+static uint32_t mt_next(mt *m)
+{
+    if (m->i >= 624) {
+        for (int k = 0; k < 624; k++) {
+            uint32_t y = (m->s[k] & 0x80000000u) |
+                         (m->s[(k + 1) % 624] & 0x7fffffffu);
+            m->s[k] = m->s[(k + 397) % 624] ^ (y >> 1) ^
+                      (y & 1 ? 0x9908b0dfu : 0);
+        }
+        m->i = 0;
+    }
+    uint32_t y = m->s[m->i++];
+    y ^= y >> 11;
+    y ^= (y << 7) & 0x9d2c5680u;
+    y ^= (y << 15) & 0xefc60000u;
+    return y ^ (y >> 18);
+}
+
+static double mt_random(mt *m)
+{
+    uint32_t a = mt_next(m) >> 5, b = mt_next(m) >> 6;
+    return (a * 67108864.0 + b) * (1.0 / 9007199254740992.0);
+}
+
+/* k^3 points ((i + 0.5 + u) / k per coordinate, u uniform in [-0.3, 0.3]),
+ * i slowest, as the script wrote them. */
+static double *python_jittered(int32_t k, uint32_t seed)
+{
+    double *x = malloc((size_t)k * k * k * 3 * sizeof *x), h = 1.0 / k;
+    mt m;
+    mt_seed(&m, seed);
+    for (int32_t n = 0; x != NULL && n < k * k * k; n++) {
+        int32_t g[3] = {n / (k * k), n / k % k, n % k};
+        for (int a = 0; a < 3; a++)
+            x[3 * (size_t)n + a] =
+                (g[a] + 0.5 + (-0.3 + (0.3 - -0.3) * mt_random(&m))) * h;
+    }
+    return x;
+}
+
+/* Without a target, a repair whose worst tet is still below 18 degrees
+ * must not give up after a few stalled rounds: on this set one tet of the
+ * outer layer gave way only after 18 of them (36 candidate rotations per
+ * point), and stopping after 5 left the output at 14.83 degrees with 58 s
+ * of the time limit unused. */
+static void test_stall_below_sliver_bar(void)
+{
+    if (test_fast()) {
+        printf("stall below 18: skipped in the fast (sanitizer) run\n");
+        return;
+    }
+    int32_t k = 31, np = k * k * k;
+    double *x = python_jittered(k, 804);
+    CHECK(x != NULL, "stall below 18: oom");
+    if (x == NULL)
+        return;
+    dl_options o;
+    dl_result res;
+    options(&o, 0, 0.2, 2);
+    o.target_dihedral = 0;
+    o.time_limit = 0;
+    o.seed = 1;
+    if (run_clean(x, np, &o, &res, "stall below 18")) {
+        double after = chk_min_dihedral(&res.mesh, NULL);
+        CHECK(after >= TARGET, "stall below 18: min dihedral %.6f < %.1f "
+              "(stopped by %s after %d rounds)", after, TARGET,
+              res.repair_stop, (int)res.repair_rounds);
+        check_impact(x, &res, &o, "stall below 18");
+        dl_result_free(&res);
+    }
     free(x);
 }
 
@@ -871,6 +982,7 @@ int main(void)
     test_good_input();
     test_box_faces();
     test_default_bar();
+    test_stall_below_sliver_bar();
     test_probe_same();
     TEST_REPORT("test_clean");
 }
