@@ -61,6 +61,16 @@ static void options(dl_options *o, int periodic, double phi, int threads)
     o->seed = 7;
 }
 
+/* A bounded run as the CLI makes it by default (no target, seed 1, here
+ * without a time limit, on 2 threads), with impact phi. */
+static void no_target(dl_options *o, double phi)
+{
+    options(o, 0, phi, 2);
+    o->target_dihedral = 0;
+    o->time_limit = 0;
+    o->seed = 1;
+}
+
 static int run_clean(const double *x, int32_t np, const dl_options *o,
                      dl_result *res, const char *label)
 {
@@ -624,10 +634,7 @@ static void test_default_bar(void)
                         &e) == DL_OK, "gen: %s", e.msg);
     dl_options o;
     dl_result res;
-    options(&o, 0, 0.16, 2);
-    o.target_dihedral = 0;
-    o.time_limit = 0;
-    o.seed = 1;
+    no_target(&o, 0.16);
     if (x == NULL || !run_clean(x, np, &o, &res, "default bar")) {
         free(x);
         return;
@@ -780,10 +787,7 @@ static void test_stall_below_sliver_bar(void)
         return;
     dl_options o;
     dl_result res;
-    options(&o, 0, 0.2, 2);
-    o.target_dihedral = 0;
-    o.time_limit = 0;
-    o.seed = 1;
+    no_target(&o, 0.2);
     if (run_clean(x, np, &o, &res, "stall below 18")) {
         double after = chk_min_dihedral(&res.mesh, NULL);
         CHECK(after >= TARGET, "stall below 18: min dihedral %.6f < %.1f "
