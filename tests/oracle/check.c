@@ -426,6 +426,27 @@ long chk_faces(const dl_mesh *m, int flags, char *msg)
     return bad;
 }
 
+int chk_face_neighbours(const dl_mesh *m, int32_t *nbr)
+{
+    long bad = 0;
+    face_rec *f = sorted_faces(m, &bad, NULL);
+    if (f == NULL)
+        return -1;
+    for (int32_t k = 0; k < 4 * m->nt; k++)
+        nbr[k] = -1;
+    for (int32_t i = 0, j; i < 4 * m->nt; i = j) {
+        for (j = i + 1; j < 4 * m->nt && same_key(&f[i], &f[j]); j++)
+            ;
+        if (j - i == 2) {
+            nbr[4 * f[i].tet + f[i].local] = f[j - 1].tet;
+            nbr[4 * f[j - 1].tet + f[j - 1].local] =
+                f[i].tet;
+        }
+    }
+    free(f);
+    return 0;
+}
+
 /* 6 * signed volume of pqrs, in long double. */
 static long double vol6(const double *p, const double *q, const double *r,
                         const double *s)

@@ -33,6 +33,12 @@ long chk_orientation(const dl_mesh *m, char *msg);
  * of smallest index at offset 0). */
 long chk_faces(const dl_mesh *m, int flags, char *msg);
 
+/* The tet across face i of tet t (the face opposite vertex i) into
+ * nbr[4t + i], -1 on the boundary or when the face is in more than two
+ * tets; faces matched as chk_faces matches them. Returns 0, or -1 when out
+ * of memory. */
+int chk_face_neighbours(const dl_mesh *m, int32_t *nbr);
+
 /* Every tet volume > 0 and their sum equal, to 1e-9 relative, to the
  * volume enclosed by the boundary faces (divergence theorem; bounded) or
  * to box[0]*box[1]*box[2] (periodic). Sum and reference into *sum, *ref

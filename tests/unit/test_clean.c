@@ -568,55 +568,6 @@ static void test_box_faces(void)
     free(x);
 }
 
-static int id_cmp(const void *pa, const void *pb)
-{
-    int32_t a = *(const int32_t *)pa, b = *(const int32_t *)pb;
-    return (a > b) - (a < b);
-}
-
-/* Every face of a bounded output as (a, b, c, tet) with a < b < c, sorted:
- * the oracle's own adjacency. */
-static int32_t *all_faces(const dl_mesh *m)
-{
-    int32_t *f = malloc((size_t)m->nt * 16 * sizeof *f + 1);
-    for (int32_t t = 0; f != NULL && t < m->nt; t++)
-        for (int k = 0; k < 4; k++) {
-            int32_t *g = f + 16 * (size_t)t + 4 * k, n = 0;
-            for (int j = 0; j < 4; j++)
-                if (j != k)
-                    g[n++] = m->tet[4 * (size_t)t + j];
-            qsort(g, 3, sizeof *g, id_cmp);
-            g[3] = t;
-        }
-    if (f != NULL)
-        qsort(f, 4 * (size_t)m->nt, 4 * sizeof *f, tri_cmp);
-    return f;
-}
-
-/* The tets on face k of tet t: how many (1 on the boundary), the other
- * one in *other (or -1). */
-static int face_tets(const dl_mesh *m, const int32_t *faces, int32_t t,
-                     int k, int32_t *other)
-{
-    int32_t g[3], n = 0, nf = 4 * m->nt;
-    for (int j = 0; j < 4; j++)
-        if (j != k)
-            g[n++] = m->tet[4 * (size_t)t + j];
-    qsort(g, 3, sizeof *g, id_cmp);
-    const int32_t *hit = bsearch(g, faces, (size_t)nf, 4 * sizeof *g,
-                                 tri_cmp);
-    *other = -1;
-    if (hit == NULL)
-        return 0;
-    int32_t i = (int32_t)((hit - faces) / 4), c = 0;
-    while (i > 0 && tri_cmp(faces + 4 * (size_t)(i - 1), g) == 0)
-        i--;
-    for (; i < nf && tri_cmp(faces + 4 * (size_t)i, g) == 0; i++, c++)
-        if (faces[4 * (size_t)i + 3] != t)
-            *other = faces[4 * (size_t)i + 3];
-    return c;
-}
-
 /* Without a target, peeling must not stop below 18 degrees at the
  * boundary while the tets deep inside (no vertex on the output's
  * boundary) are better, nor leave such a tet right behind a boundary tet.
@@ -624,7 +575,8 @@ static int face_tets(const dl_mesh *m, const int32_t *faces, int32_t t,
  * (phi 0.16) a bar set by the worst tet off the boundary left boundary
  * tets of 17.58 degrees although every deep tet had 20.57, and with the
  * bar at 18 a good tet with a boundary face still shielded one of 17.57.
- * Judged on the output alone: its boundary faces, from the tets. */
+ * Judged on the output alone: its boundary faces, from the oracle's own
+ * face matching. */
 static void test_default_bar(void)
 {
     int32_t np = 0;
@@ -640,11 +592,12 @@ static void test_default_bar(void)
         return;
     }
     const dl_mesh *m = &res.mesh;
-    int32_t *faces = all_faces(m);
+    int32_t *nbr = malloc((size_t)m->nt * 4 * sizeof *nbr + 1);
     uint8_t *bv = calloc((size_t)m->np + 1, 1);
     uint8_t *bt = calloc((size_t)m->nt + 1, 1);
     double *q = malloc((size_t)m->nt * sizeof *q + 1);
-    int ok = faces != NULL && bv != NULL && bt != NULL && q != NULL;
+    int ok = nbr != NULL && bv != NULL && bt != NULL && q != NULL &&
+             chk_face_neighbours(m, nbr) == 0;
     CHECK(ok, "default bar: oom");
     double deep = 90, at_boundary = 90, behind = 90;
     for (int32_t t = 0; ok && t < m->nt; t++) {
@@ -653,14 +606,12 @@ static void test_default_bar(void)
                                     m->xyz + 3 * (size_t)v[1],
                                     m->xyz + 3 * (size_t)v[2],
                                     m->xyz + 3 * (size_t)v[3]);
-        for (int k = 0; k < 4; k++) {
-            int32_t other;
-            if (face_tets(m, faces, t, k, &other) == 1) {
+        for (int k = 0; k < 4; k++)
+            if (nbr[4 * (size_t)t + k] < 0) {
                 bt[t] = 1;
                 for (int j = 0; j < 4; j++)
                     bv[v[j]] |= j != k;
             }
-        }
         if (bt[t])
             at_boundary = fmin(at_boundary, q[t]);
     }
@@ -668,9 +619,9 @@ static void test_default_bar(void)
         const int32_t *v = m->tet + 4 * (size_t)t;
         if (!bv[v[0]] && !bv[v[1]] && !bv[v[2]] && !bv[v[3]])
             deep = fmin(deep, q[t]);
-        for (int k = 0; !bt[t] && q[t] < behind && k < 4; k++) {
-            int32_t other;
-            if (face_tets(m, faces, t, k, &other) == 2 && bt[other])
+        for (int k = 0; !bt[t] && k < 4; k++) {
+            int32_t other = nbr[4 * (size_t)t + k];
+            if (other >= 0 && bt[other])
                 behind = fmin(behind, q[t]);
         }
     }
@@ -683,7 +634,7 @@ static void test_default_bar(void)
           "%.6f degrees left behind a boundary tet, deep tets %.6f", behind,
           deep);
     CHECK(res.n_peeled > 0, "default bar: nothing peeled");
-    free(faces);
+    free(nbr);
     free(bv);
     free(bt);
     free(q);
