@@ -23,7 +23,8 @@ LIBS    := -lcjson -lmicrohttpd -lm
 TESTLIBS:= -ltet -lstdc++ -lgmp
 
 DEB_PKGS := build-essential pkg-config libmicrohttpd-dev libcjson-dev \
-            libtet1.5-dev libgmp-dev curl jq libxml2-utils openssl valgrind
+            libtet1.5-dev libgmp-dev curl jq libxml2-utils openssl valgrind \
+            python3
 
 CORE_SRC   := $(wildcard core/*.c)
 API_SRC    := $(wildcard api/*.c)
