@@ -11,7 +11,7 @@ if ! command -v python3 >/dev/null; then
     echo "python3 missing (make deps installs it)"
     echo "test_fuzz: 0 passed, 1 failed"; rm -rf "$tmp"; exit 1
 fi
-python3 "$(dirname "$0")/../fuzz/files.py" "$BIN" "$tmp" \
+python3 -B "$(dirname "$0")/../fuzz/files.py" "$BIN" "$tmp" \
     "${DL_FUZZ_SEED:-20261219}" "${DL_FUZZ_COUNT:-300}" >"$tmp/log"
 rc=$?
 grep '^FAIL' "$tmp/log"

@@ -13,6 +13,8 @@ import random
 import subprocess
 import sys
 
+from mutate import mutate
+
 TOKENS = [b'1e309', b'-1e309', b'NaN', b'nan', b'inf', b'-0', b'1e-320',
           b'[', b']', b'{', b'}', b',', b':', b'"', b'\\u0000', b'\\ud800',
           b'99999999999', b'-1', b'2147483648', b'4294967296', b'0x10',
@@ -52,23 +54,6 @@ def make_seeds(bin_, d):
     return {n: open(os.path.join(d, n), 'rb').read() for n in names}
 
 
-def mutate(rng, b):
-    b = bytearray(b)
-    for _ in range(rng.randint(1, 6)):
-        op, i = rng.random(), rng.randrange(len(b) + 1)
-        if op < 0.3 and b:
-            b[rng.randrange(len(b))] = rng.randrange(256)
-        elif op < 0.6:
-            b[i:i] = rng.choice(TOKENS)
-        elif op < 0.75:
-            del b[i:i + rng.randint(1, 40)]
-        elif op < 0.85:
-            b[i:i] = b[i:i + rng.randint(1, 200)] * rng.randint(1, 3)
-        else:
-            b = b[:i]
-    return bytes(b)
-
-
 def verdict(p):
     """None when the run is acceptable, else why not."""
     if p is None:
@@ -89,7 +74,7 @@ def main(argv):
     passed = failed = 0
     for k in range(count):
         name = rng.choice(sorted(seeds))
-        data = mutate(rng, seeds[name])
+        data = mutate(rng, seeds[name], TOKENS)
         ext = name.split('.', 1)[1]
         f = os.path.join(d, 'm.' + ext)
         open(f, 'wb').write(data)

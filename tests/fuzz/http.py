@@ -12,6 +12,8 @@ import socket
 import sys
 import urllib.parse
 
+from mutate import mutate
+
 BODIES = [
     b'{"points": [[0,0,0],[1,0,0],[0,1,0],[0,0,1],[0.3,0.3,0.3]]}',
     b'{"points": [[0,0,0],[1,0,0],[0,1,0],[0,0,1],[0.3,0.3,0.3]], "options": '
@@ -37,23 +39,9 @@ TYPES = [b'application/json', b'application/x-www-form-urlencoded',
          b'text/plain', None, b'application/json; charset=utf-8']
 
 
-def mutate(rng, b):
-    b = bytearray(b)
-    for _ in range(rng.randint(0, 5)):
-        op, i = rng.random(), rng.randrange(len(b) + 1)
-        if op < 0.3 and b:
-            b[rng.randrange(len(b))] = rng.randrange(256)
-        elif op < 0.7:
-            b[i:i] = rng.choice(TOKENS)
-        elif op < 0.85:
-            del b[i:i + rng.randint(1, 30)]
-        else:
-            b = b[:i]
-    return bytes(b)
-
-
 def request(rng):
-    body, method, path = mutate(rng, rng.choice(BODIES)), rng.choice(METHODS), rng.choice(PATHS)
+    body = mutate(rng, rng.choice(BODIES), TOKENS, (0, 5))
+    method, path = rng.choice(METHODS), rng.choice(PATHS)
     head = [b'%s %s HTTP/1.1' % (method.encode(), path.encode()), b'Host: x',
             b'Connection: close']
     t = rng.choice(TYPES)

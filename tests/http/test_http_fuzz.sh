@@ -15,7 +15,7 @@ T_EXTRA="--worker-bin $DL_BIN"
 
 start_daemon fuzz --workers 1 --threads 1 --max-body 1M --job-time-limit 30
 section fuzz
-python3 tests/fuzz/http.py "$D_URL" "${DL_FUZZ_SEED:-20261219}" \
+python3 -B tests/fuzz/http.py "$D_URL" "${DL_FUZZ_SEED:-20261219}" \
     "${DL_FUZZ_COUNT:-2000}" >"$T_WORK/fuzz.log" 2>&1
 grep '^FAIL' "$T_WORK/fuzz.log" | head -n 20 >&2
 t_line=$(grep -E '^fuzz_http: [0-9]+ passed' "$T_WORK/fuzz.log")
