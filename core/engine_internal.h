@@ -3,6 +3,7 @@
 #ifndef DL_ENGINE_INTERNAL_H
 #define DL_ENGINE_INTERNAL_H
 
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -30,11 +31,24 @@ typedef struct dl_engine {
     dl_err *err;
 } dl_engine;
 
-/* Radius of p's impact ball for candidates: phi N(p), shrunk by a relative
- * 1e-9 so that rounding in p + offset never lands past the bound. */
+/* Radius of p's impact ball for candidates: phi N(p), shrunk so that
+ * rounding in p + offset never lands past the bound. The offset's own
+ * rounding is relative to it (1e-9 covers it many times over); p + offset
+ * rounds each coordinate by up to 2^-52 of its size, which is relative to
+ * p's distance from the origin, not to N(p): a jittered set offset by
+ * 10^6 broke the bound by 1.6e-8 relative. The larger of the two margins
+ * covers both, as each is twice what it must cover, and at unit scale it
+ * is the first, as it always was. */
 static inline double dl_engine_reach(const dl_engine *e, int32_t p)
 {
-    return e->phi * e->nn[p] * (1.0 - 1e-9);
+    const double *x = e->orig + 3 * (size_t)p;
+    double r = e->phi * e->nn[p];
+    double size = fabs(x[0]) > fabs(x[1]) ? fabs(x[0]) : fabs(x[1]);
+    size = fabs(x[2]) > size ? fabs(x[2]) : size;
+    double margin = 0x1p-50 * (size + r);
+    if (margin <= 1e-9 * r)
+        return r * (1.0 - 1e-9);
+    return r > margin ? r - margin : 0;
 }
 
 /* Candidate for point i: its ORIGINAL position plus reach times the offset

@@ -926,6 +926,35 @@ static void test_cancel(void)
     free(x);
 }
 
+/* Far from the origin, rounding p + offset to doubles moves a candidate
+ * by up to 2^-52 of the coordinates' size, which is no longer small next to
+ * the spacing: a jittered set offset by 10^6 broke the impact bound by
+ * 1.6e-8 relative until the candidates' radius made room for it. The
+ * oracle's impact is computed in long double from differences that are
+ * exact here. */
+static void test_far_from_origin(void)
+{
+    int32_t np = 0;
+    double *x = NULL;
+    dl_err e = {0, ""};
+    CHECK(dl_gen_points(DL_GEN_JITTERED, 1000, 0.3, 0, 5, &x, &np, &e)
+          == DL_OK, "gen jittered: %s", e.msg);
+    if (x == NULL)
+        return;
+    for (int32_t i = 0; i < 3 * np; i++)
+        x[i] += 1e6;
+    dl_options o;
+    options(&o, 0, 0.2, 2);
+    dl_result res;
+    if (run_clean(x, np, &o, &res, "jittered at 1e6")) {
+        check_impact(x, &res, &o, "jittered at 1e6");
+        CHECK(res.after.min_dihedral.min >= TARGET, "jittered at 1e6: "
+              "min dihedral %.17g below the target", res.after.min_dihedral.min);
+    }
+    dl_result_free(&res);
+    free(x);
+}
+
 int main(void)
 {
     test_bad_points();
@@ -936,6 +965,7 @@ int main(void)
     test_pair_moves();
     test_good_input();
     test_box_faces();
+    test_far_from_origin();
     test_default_bar();
     test_stall_below_sliver_bar();
     test_probe_same();
