@@ -166,7 +166,8 @@ static void quad_face(const quad *q, int k, int32_t f[3])
  * must be n_peeled of them, each a sliver below the target or a shield (a
  * good tet sharing a face with a peeled sliver: peeling takes the good tets
  * that stand between a sliver and the boundary), and (when the target is
- * promised) at most 12% of all. */
+ * promised) at most 12% of all at 10k points, a share that grows as the
+ * surface's, with n^(-1/3) (the 2000 points of DL_TEST_FAST peel 14%). */
 static void check_peeled(const dl_mesh *m, const int32_t *tg, int32_t ntg,
                          int32_t n_peeled, int want_target, const char *label)
 {
@@ -216,8 +217,9 @@ static void check_peeled(const dl_mesh *m, const int32_t *tg, int32_t ntg,
     printf("%s: peeled %d of %d tets (%.2f%%), %d of them shields\n", label,
            (int)n_peeled, (int)ntg, 100.0 * n_peeled / (ntg > 0 ? ntg : 1),
            (int)good_missing);
-    CHECK(!want_target || n_peeled <= 0.12 * ntg, "%s: peeled %d of %d "
-          "tets (> 12%%)", label, (int)n_peeled, (int)ntg);
+    double most = 0.12 * cbrt(10000.0 / (m->np > 0 ? m->np : 1));
+    CHECK(!want_target || n_peeled <= most * ntg, "%s: peeled %d of %d "
+          "tets (> %.1f%%)", label, (int)n_peeled, (int)ntg, 100 * most);
     free(have);
     free(gone);
     free(good);
