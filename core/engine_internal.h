@@ -43,8 +43,7 @@ static inline double dl_engine_reach(const dl_engine *e, int32_t p)
 {
     const double *x = e->orig + 3 * (size_t)p;
     double r = e->phi * e->nn[p];
-    double size = fabs(x[0]) > fabs(x[1]) ? fabs(x[0]) : fabs(x[1]);
-    size = fabs(x[2]) > size ? fabs(x[2]) : size;
+    double size = fmax(fabs(x[0]), fmax(fabs(x[1]), fabs(x[2])));
     double margin = 0x1p-50 * (size + r);
     if (margin <= 1e-9 * r)
         return r * (1.0 - 1e-9);
