@@ -142,7 +142,8 @@ int dl_delaunay(const double *xyz, int32_t np, int periodic,
     if (rc != DL_OK)
         return rc;
     dl_space sp;
-    rc = dl_space_build(&sp, sorted, np, periodic, box, 1, err);
+    rc = dl_space_build(&sp, sorted, np, periodic, box, 1, count_threads(0),
+                        err);
     sp.label = perm;
     if (rc == DL_OK)
         rc = dl_space_export(&sp, NULL, out, err);
@@ -246,7 +247,7 @@ static int back_to_original(run *r, const double *xyz)
     r->res->reverted = 1;
     r->res->n_peeled = 0;
     int rc = dl_space_build(&e->sp, xyz, e->n, o->periodic, o->box, 1,
-                            e->err);
+                            e->threads, e->err);
     e->sp.label = r->perm;
     phase_done(r, DL_PHASE_REBUILD);
     return rc;
@@ -288,7 +289,8 @@ static int run_phases(run *r, const double *xyz)
     dl_err *err = e->err;
     /* seed 1, as dl_delaunay: quality.before is then the quality of
      * dl_delaunay of the same points, to the last bit */
-    int rc = dl_space_build(&e->sp, xyz, e->n, o->periodic, o->box, 1, err);
+    int rc = dl_space_build(&e->sp, xyz, e->n, o->periodic, o->box, 1,
+                            e->threads, err);
     e->sp.label = r->perm;
     if (rc != DL_OK)
         return rc;
@@ -316,7 +318,7 @@ static int run_phases(run *r, const double *xyz)
     phase_done(r, DL_PHASE_PASS);
     dl_space_free(&e->sp);
     rc = dl_space_build(&e->sp, e->cur, e->n, o->periodic, o->box, o->seed,
-                        err);
+                        e->threads, err);
     e->sp.label = r->perm;
     if (rc != DL_OK)
         return rc;

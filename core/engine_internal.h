@@ -8,6 +8,7 @@
 #include <stdint.h>
 
 #include "clean.h"
+#include "parallel.h"
 #include "space.h"
 
 typedef struct dl_engine {
@@ -140,18 +141,5 @@ void dl_candidates(double cand[DL_NCAND][3]);
 /* A deterministic rotation of the candidate set for point i (so candidate
  * sets of neighbouring points are not aligned). */
 void dl_candidate_rotation(uint64_t seed, int32_t i, double rot[9]);
-
-/* Runs fn(ctx, i) for i in [0, n) on e->threads threads; the assignment of
- * indices to threads does not affect results as long as fn(i) writes only
- * what i owns. [fails: oom] */
-int dl_parallel_for(int threads, int32_t n, void (*fn)(void *, int32_t),
-                    void *ctx);
-
-/* Runs fn(ctx, k) for k in [0, n), n <= 64, each on a thread of its own
- * (the caller's for k = 0), for work that keeps per-thread state such as
- * a copy of the triangulation. A thread that cannot be started has its k
- * run by the caller afterwards, so fn must not wait for the others.
- * [fails: internal (n > 64)] */
-int dl_parallel_each(int n, void (*fn)(void *, int32_t), void *ctx);
 
 #endif

@@ -1184,6 +1184,17 @@ static double shortfall(const repair *r, double thr, double *worst)
 
 /* ---------- the driver ---------- */
 
+/* Every slot's quality, for worker 0's cache, chunk k of the slots. */
+static void quality_task(void *arg, int32_t k)
+{
+    repair *r = arg;
+    const dl_space *s = &r->e->sp;
+    int32_t hi = dl_tri_nslots(s->tri) - k * DL_CHUNK;
+    hi = k * DL_CHUNK + (hi < DL_CHUNK ? hi : DL_CHUNK);
+    for (int32_t t = k * DL_CHUNK; t < hi; t++)
+        r->w[0].q[t] = slot_quality(r->e, s, t);
+}
+
 /* Worker 0 works on the engine's space, the others on copies of it. */
 static int workers_init(repair *r)
 {
@@ -1200,8 +1211,9 @@ static int workers_init(repair *r)
         rc = mark_skin(e, e->opt->target_dihedral > 0
                               ? e->opt->target_dihedral
                               : DL_SLIVER_DIHEDRAL);
-    for (int32_t s = 0; rc == DL_OK && s < dl_tri_nslots(e->sp.tri); s++)
-        r->w[0].q[s] = slot_quality(e, &e->sp, s);
+    if (rc == DL_OK)
+        dl_parallel_for(e->threads, dl_chunks(dl_tri_nslots(e->sp.tri)),
+                        quality_task, r);
     for (; rc == DL_OK && r->nw < nw; r->nw++) {
         worker *w = &r->w[r->nw];
         if (dl_space_copy(&e->sp, &w->sp, NULL) != DL_OK ||

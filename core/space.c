@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "parallel.h"
 #include "quality.h"
 
 static int oom(dl_err *err)
@@ -213,33 +214,76 @@ int dl_space_circumball(const dl_space *s, const int32_t v[4], double ctr[3],
                       x + 3 * (size_t)u[2], x + 3 * (size_t)u[3], ctr, r2);
 }
 
-/* 0: trusted; 1: margin too small (grow it); DL_EGEOM: too sparse. */
-static int check_margin(const dl_space *s, dl_err *err)
+/* One chunk of the margin check: does a kept tet's ball leave the covered
+ * region (grow), and the first kept tet too large for the torus (sparse,
+ * -1 for none) with its radius. */
+typedef struct margin_chunk {
+    int grow;
+    int32_t sparse;
+    double r;
+} margin_chunk;
+
+typedef struct margin_scan {
+    const dl_space *s;
+    margin_chunk *chunk;
+} margin_scan;
+
+static void margin_task(void *arg, int32_t k)
 {
+    const margin_scan *m = arg;
+    const dl_space *s = m->s;
     const int32_t *tv = dl_tri_tets(s->tri);
     const double *x = dl_tri_xyz(s->tri);
     double minbox = fmin(s->box[0], fmin(s->box[1], s->box[2]));
-    int grow = 0;
-    for (int32_t t = 0; t < dl_tri_nslots(s->tri); t++) {
+    int32_t hi = dl_tri_nslots(s->tri) - k * DL_CHUNK;
+    hi = k * DL_CHUNK + (hi < DL_CHUNK ? hi : DL_CHUNK);
+    margin_chunk *out = &m->chunk[k];
+    *out = (margin_chunk){0, -1, 0};
+    for (int32_t t = k * DL_CHUNK; t < hi; t++) {
         if (!dl_space_kept(s, t))
             continue;
         const int32_t *v = tv + 4 * (size_t)t;
         double c[3], r2;
         if (!circumball(x + 3 * v[0], x + 3 * v[1], x + 3 * v[2],
                         x + 3 * v[3], c, &r2)) {
-            grow = 1;
+            out->grow = 1;
             continue;
         }
         double r = sqrt(r2) * (1 + 1e-9) + 1e-12 * minbox;
-        if (r >= minbox / 4)
+        if (r >= minbox / 4) {
+            out->sparse = t;
+            out->r = r;
+            return;
+        }
+        for (int j = 0; j < 3; j++)
+            if (c[j] - r < -s->margin || c[j] + r > s->box[j] + s->margin)
+                out->grow = 1;
+    }
+}
+
+/* 0: trusted; 1: margin too small (grow it); DL_EGEOM: too sparse (the
+ * first such tet in slot order names the radius, as a serial scan would,
+ * whatever the thread count). */
+static int check_margin(const dl_space *s, dl_err *err)
+{
+    int32_t n = dl_chunks(dl_tri_nslots(s->tri));
+    margin_scan m = {s, malloc((size_t)(n > 0 ? n : 1) * sizeof *m.chunk)};
+    if (m.chunk == NULL)
+        return oom(err);
+    dl_parallel_for(s->threads, n, margin_task, &m);
+    int grow = 0;
+    for (int32_t k = 0; k < n; k++) {
+        if (m.chunk[k].sparse >= 0) {
+            double r = m.chunk[k].r;
+            free(m.chunk);
             return dl_err_set(err, DL_EGEOM, "periodic set too sparse: a "
                               "Delaunay tetrahedron has circumradius %.3g, "
                               "at least 1/4 of the box (%.3g); add points",
-                              r, minbox);
-        for (int j = 0; j < 3; j++)
-            if (c[j] - r < -s->margin || c[j] + r > s->box[j] + s->margin)
-                grow = 1;
+                              r, fmin(s->box[0], fmin(s->box[1], s->box[2])));
+        }
+        grow |= m.chunk[k].grow;
     }
+    free(m.chunk);
     return grow;
 }
 
@@ -320,12 +364,14 @@ static int build_once(dl_space *s, const double *xyz, dl_err *err)
 }
 
 int dl_space_build(dl_space *s, const double *xyz, int32_t n, int periodic,
-                   const double box[3], uint64_t seed, dl_err *err)
+                   const double box[3], uint64_t seed, int threads,
+                   dl_err *err)
 {
     memset(s, 0, sizeof *s);
     s->periodic = periodic;
     s->n = n;
     s->seed = seed;
+    s->threads = threads;
     for (int j = 0; j < 3; j++)
         s->box[j] = periodic ? box[j] : 1.0;
     double minbox = fmin(s->box[0], fmin(s->box[1], s->box[2]));
@@ -348,6 +394,7 @@ int dl_space_build(dl_space *s, const double *xyz, int32_t n, int periodic,
         s->periodic = periodic;
         s->n = n;
         s->seed = seed;
+        s->threads = threads;
         for (int j = 0; j < 3; j++)
             s->box[j] = box[j];
         s->margin = m;

@@ -27,6 +27,7 @@ typedef struct dl_space {
     double margin;      /* periodic: width of the copied layer */
     dl_tri *tri;
     uint64_t seed;
+    int threads;        /* for the scans over every tet (margin check) */
     const int32_t *label; /* n: the caller's index of each original point
                              (borrowed; NULL: identity). Canonical copies and
                              exports use these indices. */
@@ -35,9 +36,12 @@ typedef struct dl_space {
 /* Builds the space for points xyz[3n] (validated by the caller). Periodic
  * sets grow the margin until the triangulation is trusted; a set too sparse
  * for a simplicial complex on the torus (a circumradius of a quarter of the
- * smallest box side or more) fails with DL_EGEOM. [fails: oom|geom|range] */
+ * smallest box side or more) fails with DL_EGEOM. The checks over every
+ * tet run on `threads` threads (the result does not depend on it).
+ * [fails: oom|geom|range] */
 int dl_space_build(dl_space *s, const double *xyz, int32_t n, int periodic,
-                   const double box[3], uint64_t seed, dl_err *err);
+                   const double box[3], uint64_t seed, int threads,
+                   dl_err *err);
 
 void dl_space_free(dl_space *s);
 

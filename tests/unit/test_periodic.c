@@ -11,6 +11,7 @@
 
 #include "clean.h"
 #include "gen.h"
+#include "space.h"
 #include "testhelp.h"
 #include "../oracle/check.h"
 #include "../oracle/tetgen_bridge.h"
@@ -188,6 +189,38 @@ static void test_sparse(void)
     }
 }
 
+/* A set dense but for one void, too wide for the torus, over many chunks
+ * of slots: the margin check on several threads names the same tet (its
+ * radius) as on one, and refuses it. */
+static void test_sparse_threads(void)
+{
+    int32_t np = 0, kept = 0;
+    double *x = gen(DL_GEN_JITTERED, 20000, 9, &np);
+    for (int32_t i = 0; x != NULL && i < np; i++) {
+        const double *p = x + 3 * (size_t)i;
+        double d2 = (p[0] - 0.5) * (p[0] - 0.5) + (p[1] - 0.5) * (p[1] - 0.5)
+                  + (p[2] - 0.5) * (p[2] - 0.5);
+        if (d2 > 0.3 * 0.3)
+            memmove(x + 3 * (size_t)kept++, p, 3 * sizeof *p);
+    }
+    char first[DL_ERR_MSG] = "";
+    for (int threads = 1; x != NULL && threads <= 3; threads++) {
+        dl_space sp;
+        dl_err e = {0, ""};
+        int rc = dl_space_build(&sp, x, kept, 1, UNIT, 1, threads, &e);
+        CHECK(rc == DL_EGEOM && strstr(e.msg, "too sparse") != NULL,
+              "void of radius 0.3, %d threads: code %d (%s)", threads, rc,
+              e.msg);
+        if (threads == 1)
+            snprintf(first, sizeof first, "%s", e.msg);
+        else
+            CHECK(strcmp(first, e.msg) == 0, "void, %d threads: \"%s\", "
+                  "1 thread: \"%s\"", threads, e.msg, first);
+        dl_space_free(&sp);
+    }
+    free(x);
+}
+
 static void test_deterministic(void)
 {
     int32_t np = 0;
@@ -235,6 +268,7 @@ int main(void)
     test_grid();
     test_cell_faces();
     test_sparse();
+    test_sparse_threads();
     test_deterministic();
     test_bad_input();
     TEST_REPORT("test_periodic");

@@ -1,0 +1,32 @@
+/* parallel.h: the engine's two ways of running work on threads (threads
+ * are made per call; see parallel.c). Used by the engine and by the
+ * triangulated space's scans over every tet. */
+#ifndef DL_PARALLEL_H
+#define DL_PARALLEL_H
+
+#include <stdint.h>
+
+/* Runs fn(ctx, i) for i in [0, n) on `threads` threads; the assignment of
+ * indices to threads does not affect results as long as fn(i) writes only
+ * what i owns. [fails: oom] */
+int dl_parallel_for(int threads, int32_t n, void (*fn)(void *, int32_t),
+                    void *ctx);
+
+/* Runs fn(ctx, k) for k in [0, n), n <= 64, each on a thread of its own
+ * (the caller's for k = 0), for work that keeps per-thread state such as
+ * a copy of the triangulation. A thread that cannot be started has its k
+ * run by the caller afterwards, so fn must not wait for the others.
+ * [fails: internal (n > 64)] */
+int dl_parallel_each(int n, void (*fn)(void *, int32_t), void *ctx);
+
+/* Slot ranges for a scan over s slots in parallel: chunk k of
+ * dl_chunks(s) covers [k * DL_CHUNK, min(s, (k + 1) * DL_CHUNK)). Fixed
+ * bounds, whatever the thread count, so per-chunk results combine in the
+ * same order every time. */
+#define DL_CHUNK 65536
+static inline int32_t dl_chunks(int32_t s)
+{
+    return (s + DL_CHUNK - 1) / DL_CHUNK;
+}
+
+#endif
