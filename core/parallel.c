@@ -2,6 +2,8 @@
  * Threads are created per call: the engine calls it once per colour class
  * and per block of quality reports, which costs far less than the geometry
  * it distributes. */
+#include "parallel.h"
+
 #include <pthread.h>
 #include <stdlib.h>
 #include <time.h>
