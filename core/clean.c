@@ -58,10 +58,15 @@ int dl_options_validate(const dl_options *o, dl_err *err)
     return DL_OK;
 }
 
+/* A block of tets measured in parallel: tets first.. of a mesh, or slots
+ * first.. of a space, of which only the canonical tets count, placed as
+ * dl_space_export would place them (the same bits, without the copy). */
 typedef struct qblock {
     const dl_mesh *m;
+    const dl_space *sp;
     int32_t first;
     dl_tetq *out;
+    uint8_t *use;
 } qblock;
 
 static void quality_task(void *arg, int32_t k)
@@ -69,25 +74,38 @@ static void quality_task(void *arg, int32_t k)
     qblock *b = arg;
     int32_t t = b->first + k;
     double p[4][3];
-    for (int j = 0; j < 4; j++)
-        dl_mesh_vertex(b->m, t, j, p[j]);
+    b->use[k] = b->m != NULL || dl_space_canonical(b->sp, t);
+    if (!b->use[k])
+        return;
+    for (int j = 0; j < 4; j++) {
+        if (b->m != NULL) {
+            dl_mesh_vertex(b->m, t, j, p[j]);
+            continue;
+        }
+        int32_t v = dl_tri_tets(b->sp->tri)[4 * (size_t)t + j];
+        memcpy(p[j], dl_tri_xyz(b->sp->tri) + 3 * (size_t)v, sizeof p[j]);
+    }
     dl_tet_quality(p[0], p[1], p[2], p[3], &b->out[k]);
 }
 
-/* Per-tet measures in parallel, block by block; accumulated in tet order
- * so that the means are the same bits whatever the thread count. */
-static void mesh_quality_threads(const dl_mesh *m, int threads,
-                                 dl_quality *q)
+/* Per-tet measures of m (or of sp's canonical tets when m is NULL) in
+ * parallel, block by block; accumulated in tet order so that the means
+ * are the same bits whatever the thread count. */
+static void quality_threads(const dl_mesh *m, const dl_space *sp,
+                            int threads, dl_quality *q)
 {
     enum { BLOCK = 1 << 12 };
     dl_tetq buf[BLOCK];
+    uint8_t use[BLOCK];
+    int32_t total = m != NULL ? m->nt : dl_tri_nslots(sp->tri);
     dl_quality_init(q);
-    for (int32_t first = 0; first < m->nt; first += BLOCK) {
-        int32_t n = m->nt - first < BLOCK ? m->nt - first : BLOCK;
-        qblock b = {m, first, buf};
+    for (int32_t first = 0; first < total; first += BLOCK) {
+        int32_t n = total - first < BLOCK ? total - first : BLOCK;
+        qblock b = {m, sp, first, buf, use};
         dl_parallel_for(threads, n, quality_task, &b);
         for (int32_t k = 0; k < n; k++)
-            dl_quality_add(q, &buf[k]);
+            if (use[k])
+                dl_quality_add(q, &buf[k]);
     }
     dl_quality_finish(q);
 }
@@ -102,7 +120,7 @@ static int count_threads(int requested)
 
 void dl_mesh_quality(const dl_mesh *m, dl_quality *q)
 {
-    mesh_quality_threads(m, count_threads(0), q);
+    quality_threads(m, NULL, count_threads(0), q);
 }
 
 /* The points renumbered along a Hilbert curve: internal point i is the
@@ -196,27 +214,21 @@ static void impact_stats(run *r)
     r->res->n_moved = moved;
 }
 
-/* With sort, the tets go out in canonical order (dl_mesh_sort), not in
- * slot order. */
-static int quality_of_space(const dl_space *sp, const uint8_t *skip,
-                            int threads, int sort, dl_quality *q,
-                            dl_mesh *keep, dl_err *err)
+/* The output mesh (the canonical tets not skipped) and its quality; with
+ * sort, the tets go out in canonical order (dl_mesh_sort), not in slot
+ * order. */
+static int export_mesh(const dl_space *sp, const uint8_t *skip, int threads,
+                       int sort, dl_quality *q, dl_mesh *out, dl_err *err)
 {
-    dl_mesh m;
-    int rc = dl_space_export(sp, skip, &m, err);
-    if (rc == DL_OK && sort && (rc = dl_mesh_sort(&m)) != DL_OK) {
+    int rc = dl_space_export(sp, skip, out, err);
+    if (rc == DL_OK && sort && (rc = dl_mesh_sort(out)) != DL_OK) {
         rc = dl_err_set(err, rc, "out of memory sorting %d tets",
-                        (int)m.nt);
-        dl_mesh_free(&m);
+                        (int)out->nt);
+        dl_mesh_free(out);
     }
-    if (rc != DL_OK)
-        return rc;
-    mesh_quality_threads(&m, threads, q);
-    if (keep != NULL)
-        *keep = m;
-    else
-        dl_mesh_free(&m);
-    return DL_OK;
+    if (rc == DL_OK)
+        quality_threads(out, NULL, threads, q);
+    return rc;
 }
 
 /* Did the moves make things worse than the original points? A smaller
@@ -294,9 +306,7 @@ static int run_phases(run *r, const double *xyz)
     e->sp.label = r->perm;
     if (rc != DL_OK)
         return rc;
-    if ((rc = quality_of_space(&e->sp, NULL, e->threads, 0,
-                               &r->res->before, NULL, err)))
-        return rc;
+    quality_threads(NULL, &e->sp, e->threads, &r->res->before);
     if (!o->periodic && (rc = pin_box_faces(e)) != DL_OK)
         return dl_err_set(err, rc, "out of memory for %d points", (int)e->n);
     phase_done(r, DL_PHASE_DELAUNAY);
@@ -351,8 +361,8 @@ static int output(run *r)
      * thread moved points in its own copy): canonical order then; a fresh
      * build (no move, or reverted) is in an order of its own already */
     int sort = e->repair_moves > 0 && !r->res->reverted;
-    rc = quality_of_space(&e->sp, skip, e->threads, sort, &r->res->after,
-                          &r->res->mesh, e->err);
+    rc = export_mesh(&e->sp, skip, e->threads, sort, &r->res->after,
+                     &r->res->mesh, e->err);
     free(skip);
     return rc;
 }
