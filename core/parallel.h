@@ -29,4 +29,10 @@ static inline int32_t dl_chunks(int32_t s)
     return (s + DL_CHUNK - 1) / DL_CHUNK;
 }
 
+/* The end of chunk k of a scan over s slots (it starts at k * DL_CHUNK). */
+static inline int32_t dl_chunk_end(int32_t s, int32_t k)
+{
+    return s - k * DL_CHUNK < DL_CHUNK ? s : (k + 1) * DL_CHUNK;
+}
+
 #endif

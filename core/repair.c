@@ -1189,8 +1189,7 @@ static void quality_task(void *arg, int32_t k)
 {
     repair *r = arg;
     const dl_space *s = &r->e->sp;
-    int32_t hi = dl_tri_nslots(s->tri) - k * DL_CHUNK;
-    hi = k * DL_CHUNK + (hi < DL_CHUNK ? hi : DL_CHUNK);
+    int32_t hi = dl_chunk_end(dl_tri_nslots(s->tri), k);
     for (int32_t t = k * DL_CHUNK; t < hi; t++)
         r->w[0].q[t] = slot_quality(r->e, s, t);
 }

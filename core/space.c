@@ -235,8 +235,7 @@ static void margin_task(void *arg, int32_t k)
     const int32_t *tv = dl_tri_tets(s->tri);
     const double *x = dl_tri_xyz(s->tri);
     double minbox = fmin(s->box[0], fmin(s->box[1], s->box[2]));
-    int32_t hi = dl_tri_nslots(s->tri) - k * DL_CHUNK;
-    hi = k * DL_CHUNK + (hi < DL_CHUNK ? hi : DL_CHUNK);
+    int32_t hi = dl_chunk_end(dl_tri_nslots(s->tri), k);
     margin_chunk *out = &m->chunk[k];
     *out = (margin_chunk){0, -1, 0};
     for (int32_t t = k * DL_CHUNK; t < hi; t++) {
