@@ -800,6 +800,11 @@ static int star_with(const dl_tri *t, int32_t v, int32_t *out, int cap,
                 return -1;
             set[h] = m;
             stack[top++] = m;
+            /* its rows are read when it is popped: start the loads now,
+             * so that the misses of a star overlap (the flood is memory
+             * bound at 1M points) */
+            __builtin_prefetch(t->tet + 4 * (size_t)m);
+            __builtin_prefetch(t->nbr + 4 * (size_t)m);
         }
     }
     return n;

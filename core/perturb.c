@@ -322,6 +322,15 @@ static int gather_tori(const pass_ctx *c, int32_t p, double reach,
     int ns = dl_tri_star(t, p, star, MAX_STAR), n = 0;
     if (ns < 0) /* too large: the first MAX_STAR tets are enough to aim */
         ns = ns == -(1 << 30) ? 0 : MAX_STAR;
+    /* The tets across the link lie outside the star that dl_tri_star has
+     * just brought into the cache, and reading their apexes one by one
+     * stalled on memory (58% of this function's time at 1M points):
+     * request them all first, so that the misses overlap. */
+    for (int k = 0; k < ns; k++) {
+        const int32_t *v = tv + 4 * (size_t)star[k];
+        int i = v[0] == p ? 0 : v[1] == p ? 1 : v[2] == p ? 2 : 3;
+        __builtin_prefetch(tv + nb[4 * (size_t)star[k] + i]);
+    }
     for (int k = 0; k < ns && n + 4 <= MAX_TRI; k++) {
         const int32_t *v = tv + 4 * (size_t)star[k];
         int i = 0;
