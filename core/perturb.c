@@ -326,16 +326,15 @@ static int gather_tori(const pass_ctx *c, int32_t p, double reach,
      * just brought into the cache, and reading their apexes one by one
      * stalled on memory (58% of this function's time at 1M points):
      * request them all first, so that the misses overlap. */
+    int8_t at[MAX_STAR]; /* p's place in each star tet */
     for (int k = 0; k < ns; k++) {
         const int32_t *v = tv + 4 * (size_t)star[k];
-        int i = v[0] == p ? 0 : v[1] == p ? 1 : v[2] == p ? 2 : 3;
-        __builtin_prefetch(tv + nb[4 * (size_t)star[k] + i]);
+        at[k] = (int8_t)(v[0] == p ? 0 : v[1] == p ? 1 : v[2] == p ? 2 : 3);
+        __builtin_prefetch(tv + nb[4 * (size_t)star[k] + at[k]]);
     }
     for (int k = 0; k < ns && n + 4 <= MAX_TRI; k++) {
         const int32_t *v = tv + 4 * (size_t)star[k];
-        int i = 0;
-        while (v[i] != p)
-            i++;
+        int i = at[k];
         double X[4][3];
         int ok[3];
         for (int j = 0; j < 3; j++)
