@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "order.h"
+#include "parallel.h"
 #include "predicates.h"
 
 const int DL_FACE[4][3] = {{1, 2, 3}, {0, 3, 2}, {3, 0, 1}, {2, 1, 0}};
@@ -64,7 +65,17 @@ struct dl_tri {
     ivec tx_created, tx_killed, tx_kdata, tx_nlog, tx_pid;
     double *tx_pxyz;
     int32_t tx_pcap;
+    /* Set only in a region's view (see build_round): the region's side of
+     * each vertex, which region this is, and how many slots its free list
+     * holds. */
+    const uint8_t *side;
+    uint8_t region;
+    int32_t nfree;
 };
+
+/* insert_vertex in a region's view: the point must wait for the serial
+ * part of its round (a value no DL_E* code takes). */
+enum { DEFER = 2 };
 
 /* ---------- small helpers ---------- */
 
@@ -415,8 +426,26 @@ static int in_conflict(const dl_tri *t, int32_t s, const double *p)
     return conflicts(t, t->tet + 4 * (size_t)s, p);
 }
 
+/* Are the four vertices v of a tet all finite and on side k? */
+static inline int on_side(const int32_t *v, const uint8_t *side, int k)
+{
+    for (int i = 0; i < 4; i++)
+        if (v[i] < 0 || side[v[i]] != k)
+            return 0;
+    return 1;
+}
+
+/* In a region's view, is tet s one it must not change: infinite, or with a
+ * vertex on the other side? Always 0 outside a view. */
+static inline int foreign(const dl_tri *t, int32_t s)
+{
+    return t->side != NULL &&
+           !on_side(t->tet + 4 * (size_t)s, t->side, t->region);
+}
+
 /* Visibility walk from tet s to a tet in conflict with p: a finite tet
- * containing p, or an infinite tet whose hull face p sees. */
+ * containing p, or an infinite tet whose hull face p sees. In a region's
+ * view, -1 when the walk leaves the region. */
 static int32_t locate(dl_tri *t, const double *p, int32_t s)
 {
     if (s < 0 || s >= t->ns || t->tet[4 * (size_t)s] == DL_DEAD)
@@ -426,6 +455,8 @@ static int32_t locate(dl_tri *t, const double *p, int32_t s)
         s = t->nbr[4 * (size_t)s + k] >> 2;
     for (;;) {
         const int32_t *v = t->tet + 4 * (size_t)s;
+        if (foreign(t, s))
+            return -1;
         if (inf_pos(v) >= 0)
             return s;
         int r = (int)(next_rng(t) & 3), moved = 0;
@@ -512,7 +543,9 @@ static int glue_fresh(dl_tri *t)
  * them), appended to cav, and the faces on its boundary, as 4s+i, appended
  * to bnd; reached tets are stamped in (in the cavity) or in + 1. guard != 0
  * (a probe): reaching a tet stamped since guard, by an earlier cavity of the
- * probe, stops the flood with 1, as the insertions may then interact. */
+ * probe, stops the flood with 1, as the insertions may then interact. In a
+ * region's view, a foreign tet in conflict stops it with DEFER; foreign
+ * tets are never stamped, as their marks belong to no view. */
 static int grow_cavity(dl_tri *t, int32_t c, const double *p, uint32_t in,
                        uint32_t guard, ivec *cav, ivec *bnd)
 {
@@ -524,6 +557,13 @@ static int grow_cavity(dl_tri *t, int32_t c, const double *p, uint32_t in,
         int32_t s = cav->a[k];
         for (int i = 0; i < 4; i++) {
             int32_t n = t->nbr[4 * (size_t)s + i] >> 2;
+            if (foreign(t, n)) {
+                if (in_conflict(t, n, p))
+                    return DEFER;
+                if (ivec_push(bnd, 4 * s + i) != DL_OK)
+                    return DL_ENOMEM;
+                continue;
+            }
             uint32_t m = t->mark[n];
             if (m == in)
                 continue;
@@ -544,17 +584,28 @@ static int grow_cavity(dl_tri *t, int32_t c, const double *p, uint32_t in,
     return DL_OK;
 }
 
-/* Bowyer-Watson insertion of vertex v (coordinates already in xyz). */
+/* Bowyer-Watson insertion of vertex v (coordinates already in xyz). In a
+ * region's view, DEFER (nothing changed) when the cavity is not the
+ * region's or its slots would not hold the new tets. */
 static int insert_vertex(dl_tri *t, int32_t v, int32_t hint)
 {
     const double *p = P(t, v);
     int32_t c = locate(t, p, hint);
+    if (c < 0)
+        return DEFER;
     if (!in_conflict(t, c, p))
         return DL_EGEOM; /* p coincides with a vertex */
     t->cav.n = t->bnd.n = t->fresh.n = 0;
     int rc = grow_cavity(t, c, p, stamps(t, 2), 0, &t->cav, &t->bnd);
     if (rc != DL_OK)
         return rc;
+    if (t->side != NULL) {
+        /* new tets take dead slots first, then fresh ones: never a grow */
+        int32_t reuse = t->nfree < t->bnd.n ? t->nfree : t->bnd.n;
+        if (t->bnd.n - reuse > t->cap_t - t->ns)
+            return DEFER;
+        t->nfree += t->cav.n - reuse;
+    }
     for (int32_t k = 0; k < t->bnd.n; k++) {
         int32_t f = t->bnd.a[k], s = f >> 2, i = f & 3, ns;
         const int32_t *sv = t->tet + 4 * (size_t)s;
@@ -715,9 +766,205 @@ static int make_first_tet(dl_tri *t, const int32_t q[4])
     return DL_OK;
 }
 
-/* Triangulates xyz in the given insertion order. */
+/* ---------- building the last rounds in two regions at once ----------
+ *
+ * A big build's last BRIO rounds insert on both sides of a plane at once:
+ * the plane cuts the widest axis at the points' median. Each side has a view
+ * of the triangulation that shares its arrays but changes only the tets
+ * whose four vertices lie on that side, in slots of its own. A walk or a
+ * cavity that meets another tet defers the point to the serial end of the
+ * round. As the views never write what the other reads, each does what it
+ * would do alone, so the result is the same on one thread or two (and the
+ * triangulation itself is unique, see the top of this file). */
+#define PAR_MIN 65536 /* points: smaller builds stay serial */
+#define PAR_FROM 32   /* parallel rounds start once np / PAR_FROM are in */
+#define PAR_ROUND 8192 /* and hold this many points at least */
+
+typedef struct region_job {
+    dl_tri view;
+    const int32_t *pts; /* the round's points on this side, in order */
+    int32_t npts;
+    ivec later;         /* those deferred */
+    int rc;
+} region_job;
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Which side of the median plane of the widest axis each point is on (from
+ * a strided sample of at most 2^16 coordinates, enough to balance). */
+static int split_sides(const dl_tri *t, uint8_t *side)
+{
+    double lo[3], hi[3];
+    for (int j = 0; j < 3; j++)
+        lo[j] = hi[j] = t->xyz[j];
+    for (int32_t v = 1; v < t->np; v++)
+        for (int j = 0; j < 3; j++) {
+            double x = P(t, v)[j];
+            lo[j] = x < lo[j] ? x : lo[j];
+            hi[j] = x > hi[j] ? x : hi[j];
+        }
+    int ax = 0;
+    for (int j = 1; j < 3; j++)
+        if (hi[j] - lo[j] > hi[ax] - lo[ax])
+            ax = j;
+    int32_t step = t->np / 65536 + 1, m = (t->np + step - 1) / step;
+    double *x = malloc((size_t)m * sizeof *x);
+    if (x == NULL)
+        return DL_ENOMEM;
+    for (int32_t k = 0; k < m; k++)
+        x[k] = P(t, k * step)[ax];
+    qsort(x, (size_t)m, sizeof *x, cmp_double);
+    double cut = x[m / 2];
+    free(x);
+    for (int32_t v = 0; v < t->np; v++)
+        side[v] = P(t, v)[ax] >= cut;
+    return DL_OK;
+}
+
+/* A tet of side k to start the round's walks from: that of the first
+ * point of side k in the previous round prev[0..n) whose tet is the side's.
+ * Rounds follow the same Hilbert curve, so it lies near the first point of
+ * side k in this round. */
+static int32_t region_start(const dl_tri *t, const uint8_t *side, int k,
+                            const int32_t *prev, int32_t n)
+{
+    for (int32_t j = 0; j < n; j++) {
+        int32_t v = prev[j], s = t->vtet[v];
+        if (side[v] == k && s >= 0 && on_side(t->tet + 4 * (size_t)s, side, k))
+            return s;
+    }
+    return -1;
+}
+
+/* Side k's view: t's arrays, with fresh slots [lo, hi) and its own scratch,
+ * stamps and walk. */
+static void view_open(dl_tri *v, const dl_tri *t, const uint8_t *side,
+                      int k, int32_t lo, int32_t hi, int32_t start)
+{
+    memset(v, 0, sizeof *v);
+    v->np = t->np;
+    v->cap_p = t->cap_p;
+    v->xyz = t->xyz;
+    v->vtet = t->vtet;
+    v->tet = t->tet;
+    v->nbr = t->nbr;
+    v->mark = t->mark;
+    v->born = t->born;
+    v->ns = lo;
+    v->cap_t = hi;
+    v->stamp = t->stamp;
+    v->free_head = -1;
+    v->last = start;
+    v->rng = 12345u + (uint32_t)k;
+    v->side = side;
+    v->region = (uint8_t)k;
+}
+
+/* Gives t the slots the view freed or left unused in [view->ns, hi). */
+static void view_close(dl_tri *t, dl_tri *v, int32_t hi)
+{
+    for (int32_t s = v->ns; s < hi; s++)
+        free_push(t, s);
+    while (v->free_head >= 0) {
+        int32_t s = v->free_head;
+        v->free_head = t->nbr[4 * (size_t)s];
+        free_push(t, s);
+    }
+    if (v->stamp > t->stamp)
+        t->stamp = v->stamp;
+    if (v->last >= 0)
+        t->last = v->last;
+    ivec *vs[] = {&v->cav, &v->bnd, &v->fresh, &v->eused};
+    for (size_t i = 0; i < sizeof vs / sizeof vs[0]; i++)
+        ivec_free(vs[i]);
+    free(v->ekey);
+    free(v->eval);
+}
+
+static void region_run(void *ctx, int32_t k)
+{
+    region_job *j = (region_job *)ctx + k;
+    for (int32_t i = 0; i < j->npts && j->rc == DL_OK; i++) {
+        int rc = j->view.last < 0
+                     ? DEFER : insert_vertex(&j->view, j->pts[i],
+                                             j->view.last);
+        j->rc = rc == DEFER ? ivec_push(&j->later, j->pts[i]) : rc;
+    }
+}
+
+/* Inserts the round pts[0..n) (skipping the first tet's q), each side in
+ * its view, then the deferred points serially; prev[0..nprev) is the round
+ * before. buf holds n entries. rate[k]: fresh slots a point of side k took
+ * in the round before (0: none yet), updated. */
+static int build_round(dl_tri *t, const uint8_t *side, const int32_t *pts,
+                       int32_t n, const int32_t q[4], int32_t *buf,
+                       const int32_t *prev, int32_t nprev, double rate[2],
+                       int threads)
+{
+    region_job job[2];
+    int32_t cnt[2] = {0, 0};
+    for (int32_t k = 0; k < n; k++)
+        cnt[side[pts[k]]]++;
+    int32_t at[2] = {0, cnt[0]};
+    for (int32_t k = 0; k < n; k++) {
+        int32_t v = pts[k];
+        if (v != q[0] && v != q[1] && v != q[2] && v != q[3])
+            buf[at[side[v]]++] = v;
+    }
+    /* slots: about 6.5 new tets a point, a little more each round (so 5%
+     * over the last round's rate); what a side leaves unused stays dead,
+     * and a side that runs out defers its remaining points */
+    int64_t room[2];
+    for (int k = 0; k < 2; k++)
+        room[k] = (int64_t)((rate[k] > 0 ? 1.05 * rate[k] : 7.0) * cnt[k])
+                  + 4096;
+    int64_t base = t->ns;
+    if (base + room[0] + room[1] > MAX_TETS)
+        return DL_ERANGE;
+    int rc = grow_tets(t, (int32_t)(base + room[0] + room[1]));
+    if (rc != DL_OK)
+        return rc;
+    if (t->stamp > UINT32_MAX / 2) {
+        memset(t->mark, 0, (size_t)t->cap_t * sizeof *t->mark);
+        t->stamp = 0;
+    }
+    int32_t lo[2] = {(int32_t)base, (int32_t)(base + room[0])};
+    for (int k = 0; k < 2; k++) {
+        view_open(&job[k].view, t, side, k, lo[k], lo[k] + (int32_t)room[k],
+                  region_start(t, side, k, prev, nprev));
+        job[k].pts = buf + (k ? cnt[0] : 0);
+        job[k].npts = at[k] - (k ? cnt[0] : 0);
+        job[k].later = (ivec){0};
+        job[k].rc = DL_OK;
+    }
+    if (threads >= 2)
+        rc = dl_parallel_each(2, region_run, job);
+    else
+        for (int k = 0; k < 2; k++)
+            region_run(job, k);
+    for (int k = 0; k < 2; k++)
+        if (job[k].npts > 0)
+            rate[k] = (double)(job[k].view.ns - lo[k]) / job[k].npts;
+    t->ns = job[1].view.ns;
+    view_close(t, &job[0].view, lo[1]);
+    view_close(t, &job[1].view, job[1].view.ns);
+    for (int k = 0; k < 2; k++) {
+        if (rc == DL_OK)
+            rc = job[k].rc;
+        for (int32_t i = 0; rc == DL_OK && i < job[k].later.n; i++)
+            rc = insert_vertex(t, job[k].later.a[i], t->last);
+        ivec_free(&job[k].later);
+    }
+    return rc;
+}
+
+/* Triangulates xyz in the given insertion order (BRIO rounds). */
 static int build_ordered(dl_tri *t, const double *xyz, int32_t np,
-                         const int32_t *order)
+                         const int32_t *order, int threads)
 {
     reset(t);
     int rc = reserve_points(t, np);
@@ -735,18 +982,37 @@ static int build_ordered(dl_tri *t, const double *xyz, int32_t np,
     if ((rc = grow_tets(t, np > 64 ? 7 * np : 512)) != DL_OK ||
         (rc = make_first_tet(t, q)) != DL_OK)
         return rc;
-    for (int32_t k = 0; k < np; k++) {
-        int32_t v = order[k];
-        if (v == q[0] || v == q[1] || v == q[2] || v == q[3])
-            continue;
-        if ((rc = insert_vertex(t, v, t->last)) != DL_OK)
-            return rc;
+    uint8_t *side = NULL;
+    int32_t *buf = NULL;
+    double rate[2] = {0, 0};
+    for (int32_t k = 0, prev = 0; rc == DL_OK && k < np;) {
+        int32_t end = dl_order_brio_end(np, k);
+        if (np < PAR_MIN || k < np / PAR_FROM || end - k < PAR_ROUND) {
+            for (int32_t i = k; rc == DL_OK && i < end; i++) {
+                int32_t v = order[i];
+                if (v != q[0] && v != q[1] && v != q[2] && v != q[3])
+                    rc = insert_vertex(t, v, t->last);
+            }
+        } else {
+            if (side == NULL) {
+                side = malloc((size_t)np);
+                buf = malloc((size_t)np * sizeof *buf);
+                rc = side && buf ? split_sides(t, side) : DL_ENOMEM;
+            }
+            if (rc == DL_OK)
+                rc = build_round(t, side, order + k, end - k, q, buf,
+                                 order + prev, k - prev, rate, threads);
+        }
+        prev = k;
+        k = end;
     }
-    return DL_OK;
+    free(side);
+    free(buf);
+    return rc;
 }
 
 int dl_tri_build(dl_tri *t, const double *xyz, int32_t np, uint64_t seed,
-                 dl_err *err)
+                 int threads, dl_err *err)
 {
     if (np < 4)
         return dl_err_set(err, DL_EGEOM, "need at least 4 points, got %d",
@@ -756,7 +1022,7 @@ int dl_tri_build(dl_tri *t, const double *xyz, int32_t np, uint64_t seed,
         return oom(err);
     int rc = dl_order_brio(xyz, np, seed, order);
     if (rc == DL_OK)
-        rc = build_ordered(t, xyz, np, order);
+        rc = build_ordered(t, xyz, np, order, threads);
     free(order);
     if (rc == DL_ENOMEM)
         return oom(err);
@@ -1061,7 +1327,7 @@ static int remove_vertex(dl_tri *t, int32_t v, int32_t *hint)
         memcpy(src + 3 * j, P(t, t->link.a[j]), 3 * sizeof(double));
         order[j] = j;
     }
-    rc = build_ordered(L, src, n, order);
+    rc = build_ordered(L, src, n, order, 1);
     if (src != stackbuf)
         free(src);
     if (rc != DL_OK)

@@ -35,9 +35,11 @@ void dl_tri_free(dl_tri *t);
 /* Empties t and triangulates np points xyz[3*np] (copied; vertex v is
  * xyz[3v..]). Inserts in BRIO order (random rounds, each in Hilbert order,
  * the randomness seeded by seed). The points must be distinct and not all
- * coplanar. [fails: oom|geom|range] */
+ * coplanar. From 65536 points on, the last rounds insert on both sides of
+ * a median plane at once, on two threads if threads >= 2; the result is
+ * the same, slot for slot, whatever threads is. [fails: oom|geom|range] */
 int dl_tri_build(dl_tri *t, const double *xyz, int32_t np, uint64_t seed,
-                 dl_err *err);
+                 int threads, dl_err *err);
 
 /* Accessors. Pointers are borrowed and valid until the next modification. */
 int32_t dl_tri_npoints(const dl_tri *t);

@@ -193,6 +193,16 @@ int dl_order_hilbert(const double *xyz, int32_t np, int32_t *order)
     return rc;
 }
 
+int32_t dl_order_brio_end(int32_t np, int32_t start)
+{
+    if (start > 0)
+        return start > np / 2 ? np : 2 * start;
+    int32_t end = np;
+    while (end / 2 > 1000)
+        end /= 2;
+    return end;
+}
+
 int dl_order_brio(const double *xyz, int32_t np, uint64_t seed,
                   int32_t *order)
 {
@@ -211,9 +221,7 @@ int dl_order_brio(const double *xyz, int32_t np, uint64_t seed,
         int32_t x = order[i]; order[i] = order[j]; order[j] = x;
     }
     int32_t start = 0;
-    int32_t end = np;
-    while (end / 2 > 1000)
-        end /= 2;
+    int32_t end = dl_order_brio_end(np, 0);
     int rc = DL_OK;
     while (start < np && rc == DL_OK) {
         int32_t n = end - start;
@@ -226,7 +234,7 @@ int dl_order_brio(const double *xyz, int32_t np, uint64_t seed,
         for (int32_t i = 0; rc == DL_OK && i < n; i++)
             order[start + i] = k[i].idx;
         start = end;
-        end = (end > np / 2) ? np : 2 * end;
+        end = dl_order_brio_end(np, end);
     }
     free(k);
     return rc;

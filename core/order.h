@@ -12,6 +12,12 @@
 int dl_order_brio(const double *xyz, int32_t np, uint64_t seed,
                   int32_t *order);
 
+/* Where the BRIO round of np points that starts at `start` ends: rounds
+ * are [0, f), [f, 2f), [2f, 4f), ..., the last one ending at np. The
+ * builder uses them to insert a round's points in parallel.
+ * [fails: none] */
+int32_t dl_order_brio_end(int32_t np, int32_t start);
+
 /* Writes the permutation of 0..np-1 that sorts the points along a Hilbert
  * curve (ties by index). The engine numbers points this way internally so
  * that neighbours in space are neighbours in memory. [fails: oom] */

@@ -357,7 +357,7 @@ static int build_once(dl_space *s, const double *xyz, dl_err *err)
         free(p);
         return DL_ENOMEM;
     }
-    int rc = dl_tri_build(s->tri, p, s->nv, s->seed, err);
+    int rc = dl_tri_build(s->tri, p, s->nv, s->seed, s->threads, err);
     free(p);
     return rc;
 }

@@ -57,5 +57,33 @@ for set in p b; do
         check "$set: the ThreadSanitizer build gives the same bits" $?
     fi
 done
+# past 2^16 points the Delaunay builds insert their last rounds in two
+# regions at once: a clean (both builds, the pass and some repair) must
+# give the same bits on 1 and 2 threads, and the builds alone must run
+# without a race under ThreadSanitizer
+"$BIN" gen jittered 70000 --seed 5 -o "$tmp/big.json"
+for t in 1 2; do
+    "$BIN" clean "$tmp/big.json" -o "$tmp/big$t.json" --target-dihedral 5 \
+        --threads $t --quiet
+    check "70k: clean with $t threads" $?
+done
+mesh "$tmp/big1.json" >"$tmp/ref"
+mesh "$tmp/big2.json" | cmp -s - "$tmp/ref"
+check "70k: 2 threads give the bits of 1 thread" $?
+if [ -x "$TSAN" ]; then
+    "$BIN" clean "$tmp/big.json" -o "$tmp/bigd.json" --max-impact 0 \
+        --no-peel --threads 2 --quiet
+    TSAN_OPTIONS="halt_on_error=1 exitcode=66" "$TSAN" clean \
+        "$tmp/big.json" -o "$tmp/bigt.json" --max-impact 0 --no-peel \
+        --threads 2 --quiet 2>"$tmp/tsan.err"
+    rc=$?
+    [ $rc -eq 0 ] && ! grep -q ThreadSanitizer "$tmp/tsan.err"
+    r=$?
+    check "70k builds: ThreadSanitizer, 2 threads (exit $rc)" $r
+    [ $r -eq 0 ] || head -n 40 "$tmp/tsan.err"
+    mesh "$tmp/bigd.json" >"$tmp/ref"
+    mesh "$tmp/bigt.json" | cmp -s - "$tmp/ref"
+    check "70k builds: the ThreadSanitizer build gives the same bits" $?
+fi
 echo "test_threads: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

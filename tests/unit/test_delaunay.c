@@ -110,6 +110,8 @@ static void test_families(void)
     sets[] = {
         {DL_GEN_UNIFORM, 10, "uniform"}, {DL_GEN_UNIFORM, 100, "uniform"},
         {DL_GEN_UNIFORM, 5000, "uniform"}, {DL_GEN_UNIFORM, 50000, "uniform"},
+        /* past 2^16 points: the last rounds are built in two regions */
+        {DL_GEN_UNIFORM, 100000, "uniform"},
         {DL_GEN_JITTERED, 100, "jittered"},
         {DL_GEN_JITTERED, 5000, "jittered"},
         {DL_GEN_POISSON, 100, "poisson"}, {DL_GEN_POISSON, 5000, "poisson"},

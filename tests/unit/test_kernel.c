@@ -85,13 +85,13 @@ static void test_build(int32_t n, int grid)
     double *p = random_points(n, 42 + (uint64_t)n, grid);
     dl_err err = {0};
     dl_tri *t = dl_tri_new(&err);
-    int rc = dl_tri_build(t, p, n, 7, &err);
+    int rc = dl_tri_build(t, p, n, 7, 1, &err);
     CHECK(rc == DL_OK, "build n=%d grid=%d: %s", (int)n, grid, err.msg);
     rc = dl_tri_check(t, 1, &err);
     CHECK(rc == DL_OK, "check n=%d grid=%d: %s", (int)n, grid, err.msg);
     /* another insertion order gives the same triangulation */
     dl_tri *u = dl_tri_new(&err);
-    rc = dl_tri_build(u, p, n, 99, &err);
+    rc = dl_tri_build(u, p, n, 99, 1, &err);
     CHECK(rc == DL_OK && same_tets(t, u),
           "seed independence n=%d grid=%d", (int)n, grid);
     dl_tri_free(t);
@@ -116,12 +116,49 @@ static size_t snapshot(const dl_tri *t, int32_t **out)
     return n;
 }
 
+/* Builds of 2^16 points and more insert their last rounds in two regions
+ * at once: one thread or two must give the same slots, and the result must
+ * be the Delaunay triangulation (the checker), the same as from another
+ * insertion order (uniqueness). A grid is the degenerate case (every cell
+ * cospherical), where only the symbolic perturbation makes it unique. */
+static void test_build_regions(int32_t n, int grid)
+{
+    double *p = random_points(n, 5 + (uint64_t)n, grid);
+    dl_err err = {0};
+    dl_tri *t = dl_tri_new(&err), *u = dl_tri_new(&err),
+           *v = dl_tri_new(&err);
+    CHECK(dl_tri_build(t, p, n, 7, 1, &err) == DL_OK, "build n=%d grid=%d, "
+          "1 thread: %s", (int)n, grid, err.msg);
+    CHECK(dl_tri_build(u, p, n, 7, 2, &err) == DL_OK, "build n=%d grid=%d, "
+          "2 threads: %s", (int)n, grid, err.msg);
+    int32_t *a = NULL, *b = NULL;
+    size_t na = snapshot(t, &a), nb = snapshot(u, &b);
+    CHECK(na == nb && memcmp(a, b, na * sizeof *a) == 0, "n=%d grid=%d: 1 "
+          "and 2 threads give other slots", (int)n, grid);
+    CHECK(dl_tri_check(u, 1, &err) == DL_OK, "check n=%d grid=%d: %s",
+          (int)n, grid, err.msg);
+    CHECK(dl_tri_build(v, p, n, 99, 2, &err) == DL_OK && same_tets(u, v),
+          "seed independence n=%d grid=%d", (int)n, grid);
+    /* the rounds leave few slots dead: at most 2% */
+    int32_t ns = dl_tri_nslots(u), dead = 0;
+    for (int32_t s = 0; s < ns; s++)
+        dead += dl_tri_tets(u)[4 * (size_t)s] == DL_DEAD;
+    CHECK(dead <= ns / 50, "n=%d grid=%d: %d of %d slots dead", (int)n,
+          grid, (int)dead, (int)ns);
+    free(a);
+    free(b);
+    dl_tri_free(t);
+    dl_tri_free(u);
+    dl_tri_free(v);
+    free(p);
+}
+
 static void test_moves(int32_t n, int grid, int nmoves)
 {
     double *p = random_points(n, 1000 + (uint64_t)n, grid);
     dl_err err = {0};
     dl_tri *t = dl_tri_new(&err);
-    CHECK(dl_tri_build(t, p, n, 3, &err) == DL_OK, "build: %s", err.msg);
+    CHECK(dl_tri_build(t, p, n, 3, 1, &err) == DL_OK, "build: %s", err.msg);
     uint64_t s = 5;
     int ok_moves = 0, rb_ok = 1, check_ok = 1;
     double h = grid ? 0.3 : 0.3 / cbrt((double)n);
@@ -162,7 +199,7 @@ static void test_moves(int32_t n, int grid, int nmoves)
     CHECK(ok_moves > nmoves / 3, "moves succeeded: %d of %d", ok_moves,
           nmoves);
     dl_tri *u = dl_tri_new(&err);
-    CHECK(dl_tri_build(u, p, n, 11, &err) == DL_OK, "rebuild: %s", err.msg);
+    CHECK(dl_tri_build(u, p, n, 11, 1, &err) == DL_OK, "rebuild: %s", err.msg);
     CHECK(same_tets(t, u), "moves give the Delaunay of the final points "
           "(n=%d grid=%d)", (int)n, grid);
     dl_tri_free(u);
@@ -251,7 +288,7 @@ static void test_probe(int32_t n, int grid, int ntries, int min_exact)
     double *p = random_points(n, 77 + (uint64_t)n, grid);
     dl_err err = {0};
     dl_tri *t = dl_tri_new(&err);
-    CHECK(dl_tri_build(t, p, n, 3, &err) == DL_OK, "build: %s", err.msg);
+    CHECK(dl_tri_build(t, p, n, 3, 1, &err) == DL_OK, "build: %s", err.msg);
     uint64_t s = 9;
     int exact = 0, unsure = 0, same = 1, still = 1;
     double h = grid ? 0.3 : 0.3 / cbrt((double)n);
@@ -372,7 +409,7 @@ static void test_replace(int32_t n, int grid, int nmoves)
     double *p = random_points(n, 555 + (uint64_t)n, grid);
     dl_err err = {0};
     dl_tri *t = dl_tri_new(&err);
-    CHECK(dl_tri_build(t, p, n, 3, &err) == DL_OK, "build: %s", err.msg);
+    CHECK(dl_tri_build(t, p, n, 3, 1, &err) == DL_OK, "build: %s", err.msg);
     dl_tri *u = dl_tri_clone(t, &err);
     uint64_t s = 21;
     double h = grid ? 1.0 : 1.0 / cbrt((double)n);
@@ -488,7 +525,7 @@ static void test_replace(int32_t n, int grid, int nmoves)
     CHECK(same_tets(t, u), "the replayed copy has the moved copy's tets "
           "(n=%d grid=%d)", (int)n, grid);
     dl_tri *v = dl_tri_new(&err);
-    CHECK(dl_tri_build(v, p, n, 5, &err) == DL_OK && same_tets(u, v),
+    CHECK(dl_tri_build(v, p, n, 5, 1, &err) == DL_OK && same_tets(u, v),
           "and they are the Delaunay of the final points (n=%d grid=%d)",
           (int)n, grid);
     dl_tri_free(t);
@@ -505,6 +542,8 @@ int main(void)
     test_build(20000, 0);
     test_build(27, 1);
     test_build(1000, 1);
+    test_build_regions(70000, 0);
+    test_build_regions(74088, 1);
     test_moves(200, 0, 600);
     test_moves(3000, 0, 1500);
     test_moves(125, 1, 300);
