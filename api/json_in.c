@@ -684,9 +684,10 @@ static int read_top(scan *sc, parse_state *st)
 /* ---- the small values, through cJSON ----------------------------------- */
 
 static const char *const OPTION_NAMES[] = {
-    "max_impact", "target_dihedral", "time_limit", "seed", "threads", "peel"
+    "max_impact", "target_dihedral", "time_limit", "seed", "threads", "peel",
+    "snap_box"
 };
-#define N_OPTIONS 6
+#define N_OPTIONS 7
 
 static int opt_number(const cJSON *it, const char *name, double *v,
                       dl_err *err)
@@ -726,7 +727,7 @@ static int apply_option(const cJSON *it, dl_options *o, unsigned *seen,
         echo(key, strlen(key), e);
         return dl_err_set(err, DL_EINPUT, "options.%s: unknown option "
                           "(known: max_impact, target_dihedral, time_limit,"
-                          " seed, threads, peel)", e);
+                          " seed, threads, peel, snap_box)", e);
     }
     if (*seen & (1u << k))
         return dl_err_set(err, DL_EINPUT, "options.%s: duplicate key", key);
@@ -748,8 +749,11 @@ static int apply_option(const cJSON *it, dl_options *o, unsigned *seen,
     default:
         if (!cJSON_IsBool(it))
             return dl_err_set(err, DL_EINPUT,
-                              "options.peel: expected true or false");
-        o->peel = cJSON_IsTrue(it) ? 1 : 0;
+                              "options.%s: expected true or false", key);
+        if (k == 5)
+            o->peel = cJSON_IsTrue(it) ? 1 : 0;
+        else
+            o->snap_box = cJSON_IsTrue(it) ? 1 : 0;
     }
     return rc;
 }

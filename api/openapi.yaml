@@ -477,6 +477,10 @@ components:
           description: bounded sets, remove hull slivers
           type: boolean
           default: true
+        snap_box:
+          description: bounded sets, move the points within their impact ball of a side of the bounding box onto a plane there, so that the side becomes a flat face (fewer tets peeled; see the README)
+          type: boolean
+          default: false
 
     Input:
       type: object

@@ -15,7 +15,7 @@
 static const char USAGE[] =
     "desliver clean IN [-o OUT] [--max-impact F] [--target-dihedral D] "
     "[--time-limit S] [--seed S] [--threads N] [--peel|--no-peel] "
-    "[--quiet] [--progress-fd FD]";
+    "[--snap-box] [--quiet] [--progress-fd FD]";
 
 enum { F_IMPACT = 1, F_TARGET = 2, F_TIME = 4, F_SEED = 8, F_THREADS = 16,
        F_PEEL = 32 };
@@ -35,6 +35,7 @@ typedef struct clean_args {
     unsigned set;       /* F_* flags given */
     dl_options flags;   /* their values */
     int quiet, progress_fd, format;
+    int snap_box;       /* --snap-box given */
 } clean_args;
 
 /* One option (opt) of the command line. */
@@ -68,6 +69,9 @@ static int parse_option(cli_args *a, const char *opt, clean_args *c)
         c->flags.peel = strcmp(opt, "--peel") == 0;
         c->set |= F_PEEL;
         rc = cli_args_flag(a);
+    } else if (strcmp(opt, "--snap-box") == 0) {
+        c->snap_box = 1;
+        rc = cli_args_flag(a);
     } else if (strcmp(opt, "--quiet") == 0 || strcmp(opt, "-q") == 0) {
         c->quiet = 1;
         rc = cli_args_flag(a);
@@ -97,6 +101,8 @@ static void apply_flags(const clean_args *c, dl_options *o)
         o->threads = c->flags.threads;
     if (c->set & F_PEEL)
         o->peel = c->flags.peel;
+    if (c->snap_box)
+        o->snap_box = 1;
 }
 
 /* Flag values must be valid on their own (a usage error, exit 2), and the

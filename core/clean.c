@@ -51,6 +51,9 @@ int dl_options_validate(const dl_options *o, dl_err *err)
     if (o->peel != 0 && o->peel != 1)
         return dl_err_set(err, DL_EINPUT, "peel = %d: must be 0 or 1",
                           o->peel);
+    if (o->snap_box != 0 && o->snap_box != 1)
+        return dl_err_set(err, DL_EINPUT, "snap_box = %d: must be 0 or 1",
+                          o->snap_box);
     for (int j = 0; o->periodic && j < 3; j++)
         if (!(o->box[j] > 0 && o->box[j] <= 1e30))
             return dl_err_set(err, DL_EINPUT, "box[%d] = %.17g: must be a "
@@ -265,33 +268,6 @@ static int back_to_original(run *r, const double *xyz)
     return rc;
 }
 
-/* Points on axis-aligned faces of the hull (a box-shaped set, as CAD
- * models often give) move only within those faces, so the faces stay flat
- * and no skin of flat tets grows between them and the moved points. Sets
- * without such faces keep e->fix NULL and move freely. */
-static int pin_box_faces(dl_engine *e)
-{
-    int32_t npinned = 0;
-    e->fix = malloc((size_t)e->n + 1);
-    if (e->fix == NULL)
-        return DL_ENOMEM;
-    int rc = dl_space_hull_axes(&e->sp, e->fix, &npinned);
-    if (rc != DL_OK || npinned == 0) {
-        free(e->fix);
-        e->fix = NULL;
-        return rc;
-    }
-    for (int a = 0; a < 3; a++) {
-        e->lo[a] = e->hi[a] = e->orig[a];
-        for (int32_t i = 1; i < e->n; i++) {
-            double c = e->orig[3 * (size_t)i + a];
-            e->lo[a] = c < e->lo[a] ? c : e->lo[a];
-            e->hi[a] = c > e->hi[a] ? c : e->hi[a];
-        }
-    }
-    return DL_OK;
-}
-
 static int finish(run *r, const double *xyz);
 
 static int run_phases(run *r, const double *xyz)
@@ -307,10 +283,10 @@ static int run_phases(run *r, const double *xyz)
     if (rc != DL_OK)
         return rc;
     quality_threads(NULL, &e->sp, e->threads, &r->res->before);
-    if (!o->periodic && (rc = pin_box_faces(e)) != DL_OK)
-        return dl_err_set(err, rc, "out of memory for %d points", (int)e->n);
     phase_done(r, DL_PHASE_DELAUNAY);
     dl_engine_nn(e);
+    if (!o->periodic && (rc = dl_box_faces(e)) != DL_OK)
+        return dl_err_set(err, rc, "out of memory for %d points", (int)e->n);
     phase_done(r, DL_PHASE_NN);
     double goal = o->target_dihedral > 0 ? o->target_dihedral
                                          : DL_REPAIR_CEILING;
@@ -422,6 +398,7 @@ int dl_clean(const double *xyz, int32_t np, const dl_options *opt,
     free(e->nn);
     free(e->skin);
     free(e->fix);
+    free(e->home);
     free(sorted);
     free(r.perm);
     if (rc != DL_OK) {

@@ -28,7 +28,12 @@ typedef struct dl_engine {
     uint8_t *fix;         /* bounded, or NULL: per point, bit a set when
                              coordinate a must not change (a point on
                              axis-aligned faces of the hull stays on them) */
-    double lo[3], hi[3];  /* with fix: the input's bounding box */
+    double lo[3], hi[3];  /* with fix: the box no point may leave (the
+                             input's bounding box, or the planes that
+                             box.c snapped points onto) */
+    double *home;         /* bounded, or NULL: 3n, the centre of each
+                             point's candidates: its original position,
+                             moved onto the box planes it was snapped to */
     dl_err *err;
 } dl_engine;
 
@@ -40,7 +45,7 @@ typedef struct dl_engine {
  * 10^6 broke the bound by 1.6e-8 relative. The larger of the two margins
  * covers both, as each is twice what it must cover, and at unit scale it
  * is the first, as it always was. */
-static inline double dl_engine_reach(const dl_engine *e, int32_t p)
+static inline double dl_engine_ball(const dl_engine *e, int32_t p)
 {
     const double *x = e->orig + 3 * (size_t)p;
     double r = e->phi * e->nn[p];
@@ -51,7 +56,29 @@ static inline double dl_engine_reach(const dl_engine *e, int32_t p)
     return r > margin ? r - margin : 0;
 }
 
-/* Candidate for point i: its ORIGINAL position plus reach times the offset
+/* Where p's candidates are centred: its original position, or where box.c
+ * snapped it. */
+static inline const double *dl_engine_home(const dl_engine *e, int32_t p)
+{
+    return (e->home != NULL ? e->home : e->orig) + 3 * (size_t)p;
+}
+
+/* How far p's candidates may reach from its home: its ball, less the snap.
+ * The snap moved pinned coordinates only and candidates move the others,
+ * so the two add in squares and the sum stays within the ball. */
+static inline double dl_engine_reach(const dl_engine *e, int32_t p)
+{
+    double r = dl_engine_ball(e, p);
+    if (e->home == NULL)
+        return r;
+    const double *x = e->orig + 3 * (size_t)p, *h = e->home + 3 * (size_t)p;
+    double d2 = (h[0] - x[0]) * (h[0] - x[0]) + (h[1] - x[1]) * (h[1] - x[1]) +
+                (h[2] - x[2]) * (h[2] - x[2]);
+    return d2 > 0 ? sqrt(fmax(0, r * r - d2)) : r;
+}
+
+/* Candidate for point i: its home (its ORIGINAL position, unless snapped)
+ * plus reach times the offset
  * u turned by rot, keeping the coordinates that e->fix pins. Keeping them
  * exactly (not projecting onto a plane, which would round) is what keeps a
  * flat face of a box-shaped set flat. */
@@ -59,7 +86,7 @@ static inline void dl_engine_candidate(const dl_engine *e, int32_t i,
                                        const double rot[9], const double u[3],
                                        double x[3])
 {
-    const double *p = e->orig + 3 * (size_t)i;
+    const double *p = dl_engine_home(e, i);
     double reach = dl_engine_reach(e, i);
     unsigned fix = e->fix != NULL ? e->fix[i] : 0;
     for (int a = 0; a < 3; a++)
@@ -99,6 +126,12 @@ void dl_engine_vertex_pos(const dl_engine *e, const double *pos, int32_t v,
 /* N(p) for every original point, from the edges of e->sp (the nearest
  * neighbour is always a Delaunay neighbour). [fails: none] */
 void dl_engine_nn(dl_engine *e);
+
+/* Bounded sets: pins the points on sides of the bounding box that are
+ * faces of the hull already, and with opt->snap_box snaps the points
+ * within reach of each other side onto a plane there (box.c). Sets e->fix, e->lo, e->hi and,
+ * when it snapped, e->home and e->cur. [fails: oom] */
+int dl_box_faces(dl_engine *e);
 
 /* The paper's pass (Section 5): moves every point, colour class by colour
  * class, to the candidate in its impact ball farthest from the forbidden

@@ -317,7 +317,7 @@ static int gather_tori(const pass_ctx *c, int32_t p, double reach,
 {
     const dl_tri *t = c->e->sp.tri;
     const int32_t *tv = dl_tri_tets(t), *nb = dl_tri_nbrs(t);
-    const double *pp = c->e->orig + 3 * (size_t)p;
+    const double *pp = dl_engine_home(c->e, p);
     int32_t star[MAX_STAR];
     int ns = dl_tri_star(t, p, star, MAX_STAR), n = 0;
     if (ns < 0) /* too large: the first MAX_STAR tets are enough to aim */
@@ -360,7 +360,7 @@ static void place_point(void *arg, int32_t k)
     double reach = dl_engine_reach(e, p);
     circle tri[MAX_TRI];
     int nt = gather_tori(c, p, reach, tri);
-    const double *pp = e->orig + 3 * (size_t)p;
+    const double *pp = dl_engine_home(e, p);
     double rot[9];
     dl_candidate_rotation(e->opt->seed, p, rot);
     double best = -1, bx[3] = {pp[0], pp[1], pp[2]};

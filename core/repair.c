@@ -44,6 +44,7 @@
                            * jittered set: 14.83 -> 18.28 degrees, 2.4 ->
                            * 5.0 s); past it, the remaining stalls only
                            * polish, and would cost time for nothing */
+#define REPAIR_LOSE 2     /* stalled rounds before boundary tets are given up */
 #define REPAIR_GAIN 0.1  /* progress: the worst rises this many degrees */
 #define REPAIR_SHRINK 0.2 /* or the shortfall below thr falls by this */
 #define REPAIR_BLOCK 4.0 /* block width, in mean point spacings */
@@ -130,6 +131,7 @@ typedef struct repair {
     atomic_int next; /* next run to take */
     uint32_t epoch;  /* counts the colours and sweeps */
     uint32_t *moved; /* per point: epoch << 3 | worker, of its last move */
+    int32_t nlost;   /* bounded: tets given up to peeling */
 } repair;
 
 /* ---------- blocks and zones ---------- */
@@ -276,12 +278,13 @@ static void grid_init(repair *r)
  * all four of its vertices are skin vertices. */
 
 /* Can hull face f (its vertices; the tet beyond it is infinite) grow skin?
- * On a box face whose points are pinned to it (e->fix) no skin grows: those
- * tets are the repair's. */
+ * On a box face whose points are pinned to it (e->fix: the three share a
+ * pinned axis) no skin grows: those tets are the repair's. Facets across
+ * an edge of the box (points pinned to different faces) grow skin as any
+ * tilted facet does. */
 static int skin_face(const dl_engine *e, const int32_t f[3])
 {
-    return e->fix == NULL || e->fix[f[0]] == 0 || e->fix[f[1]] == 0 ||
-           e->fix[f[2]] == 0;
+    return e->fix == NULL || (e->fix[f[0]] & e->fix[f[1]] & e->fix[f[2]]) == 0;
 }
 
 static int infinite(const int32_t *v)
@@ -1174,6 +1177,8 @@ static double shortfall(const repair *r, double thr, double *worst)
     for (int32_t s = 0; s < dl_tri_nslots(t); s++)
         if (tv[4 * (size_t)s] != DL_DEAD) {
             double q = w->q[s];
+            if (q < thr || q < m)
+                q = w->q[s];
             m = q < m ? q : m;
             d += q < thr ? (int64_t)((thr - q) * 0x1p24) : 0;
         }
@@ -1246,6 +1251,122 @@ static void workers_free(repair *r)
     free(r->runs);
 }
 
+/* ---------- tets given up to peeling ---------- */
+
+/* A bounded set's repair can stall on tets at the boundary that no move
+ * within the balls can mend (at the edges of snapped box faces, where
+ * points can slide only along a line, or over a point just below a face).
+ * Left among the bad tets they would hold the worst down, and the repair
+ * would stop with the tets inside still below the bar (a 10k jittered cube:
+ * 7.6 degrees). So when it stalls below the bar, the stuck tets that
+ * peeling can reach (a hull face, or four hull vertices) are given up:
+ * no longer tried, nor counted as the worst, but still scored, so that no
+ * move makes them worse, and peeled at the end if still bad. */
+
+/* Can peeling reach tet s from the start: a hull face, or four hull
+ * vertices (hull[v] set)? */
+static int peelable(const dl_space *sp, int32_t s, const uint8_t *hull)
+{
+    const int32_t *tv = dl_tri_tets(sp->tri), *nb = dl_tri_nbrs(sp->tri);
+    const int32_t *v = tv + 4 * (size_t)s;
+    for (int i = 0; i < 4; i++)
+        if (infinite(tv + (nb[4 * (size_t)s + i] & ~3)))
+            return 1;
+    return hull[v[0]] && hull[v[1]] && hull[v[2]] && hull[v[3]];
+}
+
+/* Does one tet that peeling can reach shield tet s from the boundary?
+ * Peeling takes s then too, with its shield (peel.c). */
+static int shielded(const dl_space *sp, int32_t s, const uint8_t *hull)
+{
+    const int32_t *tv = dl_tri_tets(sp->tri), *nb = dl_tri_nbrs(sp->tri);
+    for (int i = 0; i < 4; i++) {
+        int32_t m = nb[4 * (size_t)s + i] >> 2;
+        if (!infinite(tv + 4 * (size_t)m) && peelable(sp, m, hull))
+            return 1;
+    }
+    return 0;
+}
+
+/* Gives up the tet in slot s of worker 0, and the same tet in the other
+ * copies: its cached quality becomes 90, as a skin tet's. */
+static void lose(repair *r, int32_t s)
+{
+    int32_t v[4];
+    memcpy(v, dl_tri_tets(r->w[0].sp.tri) + 4 * (size_t)s, sizeof v);
+    dl_space_sort_tet(v);
+    r->w[0].q[s] = 90.0;
+    for (int k = 1; k < r->nw; k++) {
+        int32_t m = find_tet(&r->w[k], v);
+        if (m >= 0)
+            r->w[k].q[m] = 90.0;
+    }
+    r->nlost++;
+}
+
+/* Gives up the tets below thr that peeling can reach: those with a hull
+ * face or four hull vertices, or behind one such tet, and the tets below
+ * thr that these shield (a face shared with a given-up tet), as peeling
+ * them exposes those.
+ * Returns how many (-1: out of memory). */
+static int32_t give_up(repair *r, double thr)
+{
+    const worker *w = &r->w[0];
+    const dl_tri *t = w->sp.tri;
+    const int32_t *tv = dl_tri_tets(t), *nb = dl_tri_nbrs(t);
+    int32_t ns = dl_tri_nslots(t), old = r->nlost, top = 0;
+    uint8_t *hull = calloc((size_t)dl_tri_npoints(t) + 1, 1);
+    uint8_t *seen = calloc((size_t)ns + 1, 1);
+    int32_t *stack = malloc(((size_t)ns + 1) * sizeof *stack);
+    int rc = hull && seen && stack ? DL_OK : DL_ENOMEM;
+    for (int32_t s = 0; rc == DL_OK && s < ns; s++)
+        if (tv[4 * (size_t)s] != DL_DEAD && infinite(tv + 4 * (size_t)s))
+            for (int k = 0; k < 4; k++)
+                if (tv[4 * (size_t)s + k] != DL_VINF)
+                    hull[tv[4 * (size_t)s + k]] = 1;
+    for (int32_t s = 0; rc == DL_OK && s < ns; s++)
+        if (tv[4 * (size_t)s] != DL_DEAD && w->q[s] < thr &&
+            (peelable(&w->sp, s, hull) || shielded(&w->sp, s, hull))) {
+            seen[s] = 1;
+            stack[top++] = s;
+        }
+    while (rc == DL_OK && top > 0) {
+        int32_t s = stack[--top];
+        lose(r, s);
+        for (int i = 0; i < 4; i++) {
+            int32_t m = nb[4 * (size_t)s + i] >> 2;
+            if (!seen[m] && tv[4 * (size_t)m] != DL_DEAD &&
+                w->q[m] < thr) {
+                seen[m] = 1;
+                stack[top++] = m;
+            }
+        }
+    }
+    free(hull);
+    free(seen);
+    free(stack);
+    for (int k = 1; k < r->nw; k++)
+        if (r->w[k].err != DL_OK)
+            rc = r->w[k].err;
+    return rc != DL_OK ? -1 : r->nlost - old;
+}
+
+/* After a stall below the bar (the target, or without one the sliver
+ * bar), gives up the worst tets that peeling can reach: those within
+ * REPAIR_STEP of the worst. 1 if some were. */
+static int lose_stuck(repair *r, double worst, int *rc)
+{
+    const dl_engine *e = r->e;
+    double target = e->opt->target_dihedral;
+    double bar = target > 0 ? target : DL_SLIVER_DIHEDRAL;
+    if (e->home == NULL || !e->opt->peel || worst >= bar)
+        return 0; /* without snapped faces the skin is given up at start */
+    int32_t gone = give_up(r, fmin(bar, worst + REPAIR_STEP));
+    if (gone < 0)
+        *rc = DL_ENOMEM;
+    return gone > 0;
+}
+
 /* Rounds over the tets below a threshold: the target, or without one a
  * level a little above the worst tet. A round makes progress when the worst
  * tet rises or the tets below the level fall short of it by less in all:
@@ -1301,7 +1422,13 @@ int dl_repair_run(dl_engine *e)
         stalled = progress ? 0 : stalled + 1;
         gmin = after;
         /* each round rotates the candidates and tries more: give it a few */
-        if (stalled >= (after < DL_SLIVER_DIHEDRAL ? REPAIR_PATIENCE_SLIVER
+        if (stalled >= REPAIR_LOSE && lose_stuck(&r, after, &rc)) {
+            stalled = 0;
+            shortfall(&r, 0, &gmin);
+            continue;
+        }
+        if (rc != DL_OK ||
+            stalled >= (after < DL_SLIVER_DIHEDRAL ? REPAIR_PATIENCE_SLIVER
                                                    : REPAIR_PATIENCE))
             break;
     }

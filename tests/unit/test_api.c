@@ -549,6 +549,7 @@ static void test_bad_options(void)
         {"{\"seed\": 1.5}", "options.seed: expected an integer"},
         {"{\"threads\": \"2\"}", "options.threads: expected an integer"},
         {"{\"peel\": 1}", "options.peel: expected true or false"},
+        {"{\"snap_box\": \"yes\"}", "options.snap_box: expected true or"},
         {"{\"seed\": 1, \"seed\": 2}", "options.seed: duplicate"},
         {"[1]", "options: expected an object"},
         {"{\"max_impact\": 0.7}", "options.max_impact = 0.69"},
@@ -561,13 +562,15 @@ static void test_bad_options(void)
     }
     /* good options apply; unknown top-level keys and escaped keys work */
     snprintf(buf, sizeof buf, "%s{\"max_impact\": 0.125, \"seed\": 42, "
-             "\"peel\": false, \"threads\": 3}, \"extra\": {\"x\": [1]}, "
+             "\"peel\": false, \"threads\": 3, \"snap_box\": true}, "
+             "\"extra\": {\"x\": [1]}, "
              "\"p\\u0065riodic\": false}", p);
     dlj_doc doc;
     dl_err err = {0, ""};
     int rc = dlj_parse(buf, strlen(buf), &doc, &err);
     CHECK(rc == DL_OK && doc.opt.max_impact == 0.125 && doc.opt.seed == 42
-          && doc.opt.peel == 0 && doc.opt.threads == 3,
+          && doc.opt.peel == 0 && doc.opt.threads == 3
+          && doc.opt.snap_box == 1,
           "options apply: %s", err.msg);
     CHECK(rc == DL_OK && dlj_doc_validate(&doc, &err) == DL_OK,
           "a valid document validates: %s", err.msg);
