@@ -1177,8 +1177,6 @@ static double shortfall(const repair *r, double thr, double *worst)
     for (int32_t s = 0; s < dl_tri_nslots(t); s++)
         if (tv[4 * (size_t)s] != DL_DEAD) {
             double q = w->q[s];
-            if (q < thr || q < m)
-                q = w->q[s];
             m = q < m ? q : m;
             d += q < thr ? (int64_t)((thr - q) * 0x1p24) : 0;
         }
@@ -1259,7 +1257,9 @@ static void workers_free(repair *r)
  * Left among the bad tets they would hold the worst down, and the repair
  * would stop with the tets inside still below the bar (a 10k jittered cube:
  * 7.6 degrees). So when it stalls below the bar, the stuck tets that
- * peeling can reach (a hull face, or four hull vertices) are given up:
+ * peeling can reach (a hull face or four hull vertices, or one such tet
+ * between them and the boundary, or a face shared with a given-up tet)
+ * are given up:
  * no longer tried, nor counted as the worst, but still scored, so that no
  * move makes them worse, and peeled at the end if still bad. */
 
