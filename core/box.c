@@ -1,24 +1,23 @@
 /* box.c: the faces of a bounded set's bounding box.
  * The convex hull of a cube-shaped set has a few large facets over a layer
  * of points at uneven depths, and the tets between them are flat: moves of
- * phi N(p) cannot unflatten a whole layer, so by default they are peeled (9% of
- * the tets of a 10k jittered cube). But every point of that layer that lies
- * within its impact ball of a plane can be moved onto it exactly, and a
- * plane of the box can hold points exactly (a coordinate is kept, never
- * computed), so the layer becomes a flat face, as on a box-shaped set, and
- * the tets below it are ordinary ones, for the pass and the repair.
+ * phi N(p) cannot unflatten a whole layer, so by default they are peeled
+ * (9% of the tets of a 10k jittered cube). But every point of that layer
+ * that lies within its impact ball of a plane can be moved onto it
+ * exactly, and a plane of the box can hold points exactly (a coordinate is
+ * kept, never computed), so the layer becomes a flat face, as on a
+ * box-shaped set, and the tets below it are ordinary ones, for the pass
+ * and the repair.
  *
- * Snapping is asked for (dl_options.snap_box): on jittered cubes half of
- * the layer lies too deep to reach the plane and stays as a thinner sheet
- * (BENCHMARKS.md, "Snapping to the box"). Sides of the box that already
- * are faces of the hull (box-shaped sets: their points are pinned as they
- * are) are left alone. On every other side
- * the plane goes as far in as the outermost points allow: each point
- * outside it must reach it within its ball, sharing the ball with the other
- * planes it may have to reach near an edge or a corner. Every point within
- * its ball of the plane is then moved onto it, and what is left of its
- * ball is its room to move within the face (engine_internal.h:
- * dl_engine_reach). */
+ * Snapping is asked for (dl_options.snap_box). Sides of the box that
+ * already are faces of the hull (box-shaped sets: their points are pinned
+ * as they are) are left alone. On every other side the plane goes as far
+ * in as the outermost points allow: each point outside it must reach it
+ * within its ball, sharing the ball with the other planes it may have to
+ * reach near an edge or a corner. Every point within its ball of the plane
+ * is then moved onto it, and what is left of its ball is its room to move
+ * within the face (engine_internal.h: dl_engine_reach). The points left
+ * just under a plane are pushed away from it (push_point). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -76,7 +75,7 @@ static void place_planes(const dl_engine *e, unsigned snap,
 {
     double rmax = 0;
     for (int32_t i = 0; i < e->n; i++)
-        rmax = fmax(rmax, dl_engine_reach(e, i));
+        rmax = fmax(rmax, dl_engine_ball(e, i));
     for (int k = 0; k < 6; k++)
         plane[k] = ext[k];
     double deep[6] = {INFINITY, INFINITY, INFINITY, INFINITY, INFINITY,
@@ -85,7 +84,7 @@ static void place_planes(const dl_engine *e, unsigned snap,
         unsigned near = near_sides(e, i, snap, ext, rmax);
         if (near == 0)
             continue;
-        double share = dl_engine_reach(e, i) /
+        double share = dl_engine_ball(e, i) /
                        sqrt((double)__builtin_popcount(near));
         for (int k = 0; k < 6; k++)
             if (near >> k & 1u)
@@ -98,6 +97,37 @@ static void place_planes(const dl_engine *e, unsigned snap,
             plane[k] = k % 2 == 0 ? ext[k] + deep[k] : ext[k] - deep[k];
 }
 
+/* A point left just under a plane would lie over the face's triangles in
+ * flat tets: the points of a jittered cube's outer layer that lie too deep
+ * to reach the plane (half of them) stay as a thinner sheet 0.15-0.45
+ * spacings under it. So such a point's home moves away from the plane,
+ * towards PUSH_GAP balls deep, by at most PUSH_SHARE of what its ball has
+ * left; the rest is its room to move (dl_engine_reach). */
+#define PUSH_GAP 3.0
+#define PUSH_SHARE 0.75
+
+static void push_point(const dl_engine *e, int32_t i, unsigned snap,
+                       const double plane[6], double left, double *home,
+                       const uint8_t *fix)
+{
+    const double *x = e->orig + 3 * (size_t)i;
+    double r = dl_engine_ball(e, i), budget = PUSH_SHARE * left;
+    for (int k = 0; k < 6 && budget > 0; k++) {
+        int a = k / 2;
+        if (!(snap >> k & 1u) || (fix[i] >> a & 1u))
+            continue;
+        double depth = k % 2 == 0 ? x[a] - plane[k] : plane[k] - x[a];
+        double push = fmin(budget, PUSH_GAP * r - depth);
+        if (depth <= 0 || push <= 0)
+            continue;
+        double to = k % 2 == 0 ? x[a] + push : x[a] - push;
+        if (!(to > plane[k & ~1] && to < plane[k | 1]))
+            continue; /* a slab too thin to push into */
+        home[a] = to;
+        budget -= push;
+    }
+}
+
 /* Moves point i onto the planes it can reach, into home (3 coordinates),
  * setting its bits in fix: first those it lies outside of (it must), then
  * those within what is left of its ball, in side order. */
@@ -105,7 +135,7 @@ static void snap_point(const dl_engine *e, int32_t i, unsigned snap,
                        const double plane[6], double *home, uint8_t *fix)
 {
     const double *x = e->orig + 3 * (size_t)i;
-    double r = dl_engine_reach(e, i), used = 0;
+    double r = dl_engine_ball(e, i), used = 0;
     for (int pass = 0; pass < 2; pass++)
         for (int k = 0; k < 6; k++) {
             int a = k / 2;
@@ -119,6 +149,7 @@ static void snap_point(const dl_engine *e, int32_t i, unsigned snap,
             used += d * d;
             fix[i] |= (uint8_t)(1u << a);
         }
+    push_point(e, i, snap, plane, sqrt(fmax(0, r * r - used)), home, fix);
 }
 
 typedef struct spot {
@@ -134,24 +165,17 @@ static int cmp_spot(const void *pa, const void *pb)
     return 0;
 }
 
-/* Do two points on the planes (fix set) sit at the same place in home?
- * Points that differed only in their depth below a plane would.
- * -1: out of memory. */
+/* Do two points sit at the same place in home? Points that differed only
+ * in their depth below a plane would. -1: out of memory. */
 static int any_repeat(const dl_engine *e, const double *home)
 {
-    int32_t m = 0;
-    for (int32_t i = 0; i < e->n; i++)
-        m += e->fix[i] != 0;
-    spot *s = malloc(((size_t)m + 1) * sizeof *s);
+    spot *s = malloc(((size_t)e->n + 1) * sizeof *s);
     if (s == NULL)
         return -1;
-    m = 0;
-    for (int32_t i = 0; i < e->n; i++)
-        if (e->fix[i] != 0)
-            memcpy(s[m++].x, home + 3 * (size_t)i, sizeof s->x);
-    qsort(s, (size_t)m, sizeof *s, cmp_spot);
+    memcpy(s, home, (size_t)e->n * sizeof *s);
+    qsort(s, (size_t)e->n, sizeof *s, cmp_spot);
     int rep = 0;
-    for (int32_t k = 1; k < m && !rep; k++)
+    for (int32_t k = 1; k < e->n && !rep; k++)
         rep = cmp_spot(&s[k - 1], &s[k]) == 0;
     free(s);
     return rep;

@@ -327,7 +327,8 @@ static int output(run *r)
     if (skip == NULL)
         return dl_err_set(e->err, DL_ENOMEM, "out of memory peeling");
     if (!o->periodic && o->peel &&
-        (rc = dl_peel(&e->sp, o->target_dihedral, e->skin, e->threads,
+        (rc = dl_peel(&e->sp, o->target_dihedral, e->skin,
+                      e->home != NULL, e->threads,
                       skip, &r->res->n_peeled))) {
         free(skip);
         return dl_err_set(e->err, rc, "out of memory peeling");

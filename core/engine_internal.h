@@ -63,18 +63,29 @@ static inline const double *dl_engine_home(const dl_engine *e, int32_t p)
     return (e->home != NULL ? e->home : e->orig) + 3 * (size_t)p;
 }
 
-/* How far p's candidates may reach from its home: its ball, less the snap.
- * The snap moved pinned coordinates only and candidates move the others,
- * so the two add in squares and the sum stays within the ball. */
+/* How far p's candidates may reach from its home: its ball, less the way
+ * from its original position to its home. Along pinned coordinates (a
+ * snap) that way is at right angles to every candidate offset, which keeps
+ * them, so it takes its share in squares; along the others (a push away
+ * from a face) it takes it in full. */
 static inline double dl_engine_reach(const dl_engine *e, int32_t p)
 {
     double r = dl_engine_ball(e, p);
     if (e->home == NULL)
         return r;
     const double *x = e->orig + 3 * (size_t)p, *h = e->home + 3 * (size_t)p;
-    double d2 = (h[0] - x[0]) * (h[0] - x[0]) + (h[1] - x[1]) * (h[1] - x[1]) +
-                (h[2] - x[2]) * (h[2] - x[2]);
-    return d2 > 0 ? sqrt(fmax(0, r * r - d2)) : r;
+    unsigned fix = e->fix != NULL ? e->fix[p] : 0;
+    double pinned = 0, loose = 0;
+    for (int a = 0; a < 3; a++) {
+        double d = (h[a] - x[a]) * (h[a] - x[a]);
+        if (fix >> a & 1u)
+            pinned += d;
+        else
+            loose += d;
+    }
+    if (pinned == 0 && loose == 0)
+        return r;
+    return fmax(0, sqrt(fmax(0, r * r - pinned)) - sqrt(loose));
 }
 
 /* Candidate for point i: its home (its ORIGINAL position, unless snapped)
@@ -162,9 +173,10 @@ int dl_repair_run(dl_engine *e);
  * Vertices flagged in skin (may be NULL) count as boundary from the start.
  * thr <= 0: the worst tet away from the boundary sets the bar, raised to
  * DL_SLIVER_DIHEDRAL or the worst tet with no boundary vertex, whichever is
- * lower (found on threads threads). [fails: oom] */
-int dl_peel(const dl_space *s, double thr, const uint8_t *skin, int threads,
-            uint8_t *skip, int32_t *npeeled);
+ * lower (found on threads threads). far: bad tets two good tets from the
+ * boundary go too, with those tets (for snapped box faces). [fails: oom] */
+int dl_peel(const dl_space *s, double thr, const uint8_t *skin, int far,
+            int threads, uint8_t *skip, int32_t *npeeled);
 
 /* Candidate offsets in the unit ball, shared by pass and repair: K points,
  * the first being the origin, sorted by radius. */

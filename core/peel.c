@@ -130,6 +130,41 @@ static int32_t mark_shields(const peeler *p, uint8_t *mark)
     return n;
 }
 
+/* Bad tets two tets away from the boundary, behind a good tet and its
+ * good neighbour that touches the boundary. With snapped box faces the
+ * repair gives up the tets it stalls on a layer under the face (repair.c),
+ * under good tets that peeling would otherwise stop at. Each such bad tet
+ * goes with every pair of its neighbour and that neighbour's neighbour
+ * that touches the boundary, all of them, so that no choice depends on
+ * slot order. Marks the pairs in mark; returns how many tets. */
+static int32_t mark_far_shields(const peeler *p, uint8_t *mark)
+{
+    const int32_t *tv = dl_tri_tets(p->s->tri), *nb = dl_tri_nbrs(p->s->tri);
+    int32_t ns = dl_tri_nslots(p->s->tri), n = 0;
+    for (int32_t t = 0; t < ns; t++) {
+        const int32_t *v = tv + 4 * (size_t)t;
+        if (p->skip[t] || !dl_space_kept(p->s, t) ||
+            p->bvert[v[0]] + p->bvert[v[1]] + p->bvert[v[2]] +
+                    p->bvert[v[3]] == 0 ||
+            dl_space_min_dihedral(p->s, t) >= p->thr)
+            continue;
+        for (int i = 0; i < 4; i++) {
+            int32_t g = nb[4 * (size_t)t + i] >> 2;
+            if (p->skip[g] || !dl_space_kept(p->s, g))
+                continue;
+            for (int j = 0; j < 4; j++) {
+                int32_t m = nb[4 * (size_t)g + j] >> 2;
+                if (m == t || p->skip[m] || !dl_space_kept(p->s, m) ||
+                    !touches_boundary(p, m))
+                    continue;
+                n += !mark[g] + !mark[m];
+                mark[g] = mark[m] = 1;
+            }
+        }
+    }
+    return n;
+}
+
 /* The boundary at the start, in sequential passes over the slots (looking
  * at every tet's neighbours would cost a cache miss per face at a million
  * points): the hull's vertices are the finite vertices of the infinite
@@ -225,8 +260,8 @@ static int default_bar(const peeler *p, const uint8_t *touch, int threads,
     return rc;
 }
 
-int dl_peel(const dl_space *s, double thr, const uint8_t *skin, int threads,
-            uint8_t *skip, int32_t *npeeled)
+int dl_peel(const dl_space *s, double thr, const uint8_t *skin, int far,
+            int threads, uint8_t *skip, int32_t *npeeled)
 {
     int32_t ns = dl_tri_nslots(s->tri);
     peeler p = {s, skip, NULL, NULL, NULL, ns + 1, 0, 0, thr};
@@ -243,12 +278,17 @@ int dl_peel(const dl_space *s, double thr, const uint8_t *skin, int threads,
     initial_boundary(&p, touch);
     if (p.thr <= 0 && (rc = default_bar(&p, touch, threads, &p.thr)))
         goto done;
+    /* with snapped faces the tets the repair gave up are peeling's, deep
+     * or not: they must not lower the bar */
+    if (far && p.thr < DL_SLIVER_DIHEDRAL)
+        p.thr = DL_SLIVER_DIHEDRAL;
     for (int32_t t = 0; t < ns; t++)
         if (touch[t])
             enqueue(&p, t);
     int32_t peeled = peel_closure(&p), k;
     memset(touch, 0, (size_t)ns + 1); /* from here: the shields */
-    while ((k = mark_shields(&p, touch)) > 0) {
+    while ((k = mark_shields(&p, touch)) > 0 ||
+           (far && (k = mark_far_shields(&p, touch)) > 0)) {
         for (int32_t t = 0; t < ns; t++)
             if (touch[t]) {
                 touch[t] = 0;

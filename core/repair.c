@@ -549,6 +549,27 @@ static int open_hole(const repair *r, worker *w)
     return DL_OK;
 }
 
+/* When an insertion changes the hull, a new finite tet on face f (4s+i)
+ * may also have a hull face through the apex and an edge of f, next to a
+ * new infinite tet, which the probe does not build. Its quality is known
+ * all the same when no such face could grow skin (on a snapped or box
+ * face: the apex and the edge share a pinned axis); a new tet with a
+ * vertex at infinity is not kept. 1: new_tet_quality tells it. */
+static int skin_known(const dl_engine *e, const dl_space *s, int32_t f,
+                      int32_t apex)
+{
+    const int32_t *sv = dl_tri_tets(s->tri) + (f & ~3), *face = DL_FACE[f & 3];
+    int32_t v[3] = {sv[face[0]], sv[face[1]], sv[face[2]]};
+    if (v[0] == DL_VINF || v[1] == DL_VINF || v[2] == DL_VINF)
+        return 0;
+    for (int k = 0; k < 3; k++) {
+        int32_t g[3] = {v[k], v[(k + 1) % 3], apex};
+        if (skin_face(e, g))
+            return 0;
+    }
+    return 1;
+}
+
 /* Does candidate x for point i lose against best, as tx_score would find
  * if it were inserted? Answered by a probe, which changes nothing: most
  * candidates lose, and building and undoing their tets cost more than
@@ -567,10 +588,11 @@ static int probe_loses(const repair *r, worker *w, int32_t i,
     const int32_t *dead, *tv = dl_tri_tets(t);
     int32_t ndead = dl_tri_probe_dead(t, &dead);
     double lo = w->hole_lo;
+    int hull = 0; /* the hull changes */
     for (int32_t k = 0; k < ndead; k++) {
         if (infinite(tv + 4 * (size_t)dead[k]))
-            return 0; /* the hull changes: new_tet_quality cannot tell skin */
-        if (!dl_tri_fresh(t, dead[k]))
+            hull = 1; /* not kept: its quality does not count */
+        else if (!dl_tri_fresh(t, dead[k]))
             lo = fmin(lo, w->q[dead[k]]);
     }
     double bar = fmax(best, lo + 1e-9);
@@ -581,7 +603,8 @@ static int probe_loses(const repair *r, worker *w, int32_t i,
         int32_t nf;
         const int32_t *f = dl_tri_probe_faces(t, k, &nf);
         for (int32_t j = 0; j < nf; j++)
-            if (new_tet_quality(r->e, s, f[j], ids[k], at + 3 * k) <= bar)
+            if ((!hull || skin_known(r->e, s, f[j], ids[k])) &&
+                new_tet_quality(r->e, s, f[j], ids[k], at + 3 * k) <= bar)
                 return 1;
     }
     return 0;
@@ -1251,17 +1274,19 @@ static void workers_free(repair *r)
 
 /* ---------- tets given up to peeling ---------- */
 
-/* A bounded set's repair can stall on tets at the boundary that no move
- * within the balls can mend (at the edges of snapped box faces, where
- * points can slide only along a line, or over a point just below a face).
- * Left among the bad tets they would hold the worst down, and the repair
- * would stop with the tets inside still below the bar (a 10k jittered cube:
- * 7.6 degrees). So when it stalls below the bar, the stuck tets that
- * peeling can reach (a hull face or four hull vertices, or one such tet
- * between them and the boundary, or a face shared with a given-up tet)
- * are given up:
- * no longer tried, nor counted as the worst, but still scored, so that no
- * move makes them worse, and peeled at the end if still bad. */
+/* With snapped box faces the repair stalls on tets at the boundary that no
+ * move within the balls can mend (across the edges of the box, where points
+ * slide only along a line, or over points just under a face). Left among
+ * the bad tets they would hold the worst down, and the repair would stop
+ * with the tets inside still below the bar (a 10k jittered cube: 7.6
+ * degrees). So when it stalls below the bar, the bad tets that peeling can
+ * reach (a hull face or four hull vertices, or one such tet between them
+ * and the boundary, or a face shared with a given-up tet) are given up;
+ * if there are none, the stuck ones near the worst are given up anyway,
+ * so that the rest goes on (peeling then reaches them through two good
+ * tets, peel.c). A given-up tet counts as skin: it is no longer tried nor
+ * counted, and a move may destroy it, but what the move makes must still
+ * beat everything else it destroys. */
 
 /* Can peeling reach tet s from the start: a hull face, or four hull
  * vertices (hull[v] set)? */
@@ -1304,12 +1329,12 @@ static void lose(repair *r, int32_t s)
     r->nlost++;
 }
 
-/* Gives up the tets below thr that peeling can reach: those with a hull
- * face or four hull vertices, or behind one such tet, and the tets below
- * thr that these shield (a face shared with a given-up tet), as peeling
- * them exposes those.
- * Returns how many (-1: out of memory). */
-static int32_t give_up(repair *r, double thr)
+/* Gives up the tets below thr that peeling can reach (all of them with
+ * anywhere): those with a hull face or four hull vertices, or behind one
+ * such tet, and the tets below thr that these shield (a face shared with a
+ * given-up tet), as peeling them exposes those. The set does not depend on
+ * slot order. Returns how many (-1: out of memory). */
+static int32_t give_up(repair *r, double thr, int anywhere)
 {
     const worker *w = &r->w[0];
     const dl_tri *t = w->sp.tri;
@@ -1326,7 +1351,8 @@ static int32_t give_up(repair *r, double thr)
                     hull[tv[4 * (size_t)s + k]] = 1;
     for (int32_t s = 0; rc == DL_OK && s < ns; s++)
         if (tv[4 * (size_t)s] != DL_DEAD && w->q[s] < thr &&
-            (peelable(&w->sp, s, hull) || shielded(&w->sp, s, hull))) {
+            (anywhere || peelable(&w->sp, s, hull) ||
+             shielded(&w->sp, s, hull))) {
             seen[s] = 1;
             stack[top++] = s;
         }
@@ -1351,9 +1377,20 @@ static int32_t give_up(repair *r, double thr)
     return rc != DL_OK ? -1 : r->nlost - old;
 }
 
+/* Without a target the repair lifts the worst tets a band at a time. With
+ * snapped faces many tets at the boundary stall it, each costing a stall
+ * before it is given up, band after band; so it aims at the sliver bar at
+ * once while the worst is below it, as a target would. */
+static double sliver_floor(const dl_engine *e, double worst)
+{
+    return e->home != NULL && e->opt->peel && worst < DL_SLIVER_DIHEDRAL
+               ? DL_SLIVER_DIHEDRAL
+               : 0;
+}
+
 /* After a stall below the bar (the target, or without one the sliver
- * bar), gives up the worst tets that peeling can reach: those within
- * REPAIR_STEP of the worst. 1 if some were. */
+ * bar), gives up the tets below it that peeling can reach, or else those
+ * within PAIR_BAND of the worst. 1 if some were. */
 static int lose_stuck(repair *r, double worst, int *rc)
 {
     const dl_engine *e = r->e;
@@ -1361,7 +1398,9 @@ static int lose_stuck(repair *r, double worst, int *rc)
     double bar = target > 0 ? target : DL_SLIVER_DIHEDRAL;
     if (e->home == NULL || !e->opt->peel || worst >= bar)
         return 0; /* without snapped faces the skin is given up at start */
-    int32_t gone = give_up(r, fmin(bar, worst + REPAIR_STEP));
+    int32_t gone = give_up(r, bar, 0);
+    if (gone == 0) /* out of peeling's reach: go on without them */
+        gone = give_up(r, worst + PAIR_BAND, 1);
     if (gone < 0)
         *rc = DL_ENOMEM;
     return gone > 0;
@@ -1396,7 +1435,7 @@ int dl_repair_run(dl_engine *e)
             break;
         }
         if (target <= 0)
-            thr = gmin + REPAIR_STEP;
+            thr = fmax(gmin + REPAIR_STEP, sliver_floor(e, gmin));
         r.floor = gmin;
         double before = shortfall(&r, thr, NULL), after;
         int32_t moves = 0;

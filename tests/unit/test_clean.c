@@ -763,11 +763,14 @@ static void test_probe_same(void)
         dl_gen_kind kind;
         int periodic, n;
         double target;
+        int snap;
         const char *name;
     } sets[] = {
-        {DL_GEN_JITTERED, 0, 3000, 0, "jittered bounded"},
-        {DL_GEN_JITTERED, 1, 2000, 25, "jittered periodic"},
-        {DL_GEN_BOX, 0, 1331, TARGET, "box faces"},
+        {DL_GEN_JITTERED, 0, 3000, 0, 0, "jittered bounded"},
+        {DL_GEN_JITTERED, 1, 2000, 25, 0, "jittered periodic"},
+        {DL_GEN_BOX, 0, 1331, TARGET, 0, "box faces"},
+        /* probes whose cavity reaches the hull, on the snapped faces */
+        {DL_GEN_JITTERED, 0, 2000, 18, 1, "jittered bounded, snapped"},
     };
     for (size_t k = 0; k < sizeof sets / sizeof sets[0]; k++) {
         int32_t np = 0;
@@ -779,6 +782,7 @@ static void test_probe_same(void)
         dl_result with, without;
         options(&o, sets[k].periodic, 0.2, 2);
         o.target_dihedral = sets[k].target;
+        o.snap_box = sets[k].snap;
         o.time_limit = 0;
         char label[64];
         snprintf(label, sizeof label, "%s, probe", sets[k].name);
