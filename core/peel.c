@@ -98,6 +98,17 @@ static int32_t peel_closure(peeler *p)
     return peeled;
 }
 
+/* Is tet t, not peeled, below the bar with at least k boundary vertices?
+ * The vertex count is the cheap test, so it comes before the angle. */
+static int bad_near(const peeler *p, int32_t t, int k)
+{
+    const int32_t *v = dl_tri_tets(p->s->tri) + 4 * (size_t)t;
+    return !p->skip[t] && dl_space_kept(p->s, t) &&
+           p->bvert[v[0]] + p->bvert[v[1]] + p->bvert[v[2]] + p->bvert[v[3]] >=
+               k &&
+           dl_space_min_dihedral(p->s, t) < p->thr;
+}
+
 /* Bad tets one good tet away from the boundary. In the outer layer, where
  * the repair stalls with points at the impact bound, a bad tet is often
  * shielded by a good one that touches the boundary, and would stay (an
@@ -109,14 +120,10 @@ static int32_t peel_closure(peeler *p)
  * returns how many. */
 static int32_t mark_shields(const peeler *p, uint8_t *mark)
 {
-    const int32_t *tv = dl_tri_tets(p->s->tri), *nb = dl_tri_nbrs(p->s->tri);
+    const int32_t *nb = dl_tri_nbrs(p->s->tri);
     int32_t ns = dl_tri_nslots(p->s->tri), n = 0;
     for (int32_t t = 0; t < ns; t++) {
-        const int32_t *v = tv + 4 * (size_t)t;
-        if (p->skip[t] || !dl_space_kept(p->s, t) ||
-            p->bvert[v[0]] + p->bvert[v[1]] + p->bvert[v[2]] +
-                    p->bvert[v[3]] < 2 ||
-            dl_space_min_dihedral(p->s, t) >= p->thr)
+        if (!bad_near(p, t, 2))
             continue;
         for (int i = 0; i < 4; i++) {
             int32_t m = nb[4 * (size_t)t + i] >> 2;
@@ -139,14 +146,10 @@ static int32_t mark_shields(const peeler *p, uint8_t *mark)
  * slot order. Marks the pairs in mark; returns how many tets. */
 static int32_t mark_far_shields(const peeler *p, uint8_t *mark)
 {
-    const int32_t *tv = dl_tri_tets(p->s->tri), *nb = dl_tri_nbrs(p->s->tri);
+    const int32_t *nb = dl_tri_nbrs(p->s->tri);
     int32_t ns = dl_tri_nslots(p->s->tri), n = 0;
     for (int32_t t = 0; t < ns; t++) {
-        const int32_t *v = tv + 4 * (size_t)t;
-        if (p->skip[t] || !dl_space_kept(p->s, t) ||
-            p->bvert[v[0]] + p->bvert[v[1]] + p->bvert[v[2]] +
-                    p->bvert[v[3]] == 0 ||
-            dl_space_min_dihedral(p->s, t) >= p->thr)
+        if (!bad_near(p, t, 1))
             continue;
         for (int i = 0; i < 4; i++) {
             int32_t g = nb[4 * (size_t)t + i] >> 2;
