@@ -15,7 +15,7 @@
 static const char USAGE[] =
     "desliver clean IN [-o OUT] [--max-impact F] [--target-dihedral D] "
     "[--time-limit S] [--seed S] [--threads N] [--peel|--no-peel] "
-    "[--snap-box] [--quiet] [--progress-fd FD]";
+    "[--snap-box|--no-snap-box] [--quiet] [--progress-fd FD]";
 
 enum { F_IMPACT = 1, F_TARGET = 2, F_TIME = 4, F_SEED = 8, F_THREADS = 16,
        F_PEEL = 32 };
@@ -35,7 +35,7 @@ typedef struct clean_args {
     unsigned set;       /* F_* flags given */
     dl_options flags;   /* their values */
     int quiet, progress_fd, format;
-    int snap_box;       /* --snap-box given */
+    int snap_box;       /* 1 --snap-box, 0 --no-snap-box, -1 neither */
 } clean_args;
 
 /* One option (opt) of the command line. */
@@ -69,8 +69,9 @@ static int parse_option(cli_args *a, const char *opt, clean_args *c)
         c->flags.peel = strcmp(opt, "--peel") == 0;
         c->set |= F_PEEL;
         rc = cli_args_flag(a);
-    } else if (strcmp(opt, "--snap-box") == 0) {
-        c->snap_box = 1;
+    } else if (strcmp(opt, "--snap-box") == 0 ||
+               strcmp(opt, "--no-snap-box") == 0) {
+        c->snap_box = strcmp(opt, "--snap-box") == 0;
         rc = cli_args_flag(a);
     } else if (strcmp(opt, "--quiet") == 0 || strcmp(opt, "-q") == 0) {
         c->quiet = 1;
@@ -101,8 +102,8 @@ static void apply_flags(const clean_args *c, dl_options *o)
         o->threads = c->flags.threads;
     if (c->set & F_PEEL)
         o->peel = c->flags.peel;
-    if (c->snap_box)
-        o->snap_box = 1;
+    if (c->snap_box >= 0)
+        o->snap_box = c->snap_box;
 }
 
 /* Flag values must be valid on their own (a usage error, exit 2), and the
@@ -212,6 +213,7 @@ int cli_clean(int argc, char **argv)
     clean_args c;
     memset(&c, 0, sizeof c);
     c.progress_fd = -1;
+    c.snap_box = -1;
     int rc = parse(argc, argv, &c);
     if (rc != CLI_OK)
         return rc == CLI_HELP ? CLI_OK : rc;

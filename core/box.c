@@ -102,9 +102,12 @@ static void place_planes(const dl_engine *e, unsigned snap,
  * to reach the plane (half of them) stay as a thinner sheet 0.15-0.45
  * spacings under it. So such a point's home moves away from the plane,
  * towards PUSH_GAP balls deep, by at most PUSH_SHARE of what its ball has
- * left; the rest is its room to move (dl_engine_reach). */
+ * left; the rest is its room to move (dl_engine_reach). Half, not more: a
+ * tet of four points pushed by 3/4 of their balls had too little room
+ * left to lift it (an unseen 100k jittered cube: stuck at 16.69 degrees
+ * with 3/4, 18.0009 with 1/2). */
 #define PUSH_GAP 3.0
-#define PUSH_SHARE 0.75
+#define PUSH_SHARE 0.5
 
 static void push_point(const dl_engine *e, int32_t i, unsigned snap,
                        const double plane[6], double left, double *home,

@@ -44,7 +44,22 @@
                            * jittered set: 14.83 -> 18.28 degrees, 2.4 ->
                            * 5.0 s); past it, the remaining stalls only
                            * polish, and would cost time for nothing */
-#define REPAIR_LOSE 2     /* stalled rounds before boundary tets are given up */
+#define REPAIR_LOSE 1     /* with snapped faces, stalled rounds before the
+                           * tets peeling would take are handed to it when
+                           * they are at most REPAIR_HAND_SHARE of all (a
+                           * 100k jittered cube: 1.2% at the first stall,
+                           * the second comes 45 s later) */
+#define REPAIR_HAND_SHARE 0.02
+#define REPAIR_LOSE_LATE 2 /* and however many they are after this many (a
+                           * 10k jittered cube: 3.3% at the first stall,
+                           * 2.7% at the second) */
+#define REPAIR_LOSE_ANY REPAIR_PATIENCE_SLIVER /* stalled rounds before the
+                           * stuck tets out of peeling's reach are given up
+                           * (which leaves them in the mesh) rather than
+                           * the repair stopping: rounds over a few stuck
+                           * tets are cheap, and they often give way late
+                           * (after 3, an unseen 100k jittered cube kept a
+                           * tet of 16.59 degrees) */
 #define REPAIR_GAIN 0.1  /* progress: the worst rises this many degrees */
 #define REPAIR_SHRINK 0.2 /* or the shortfall below thr falls by this */
 #define REPAIR_BLOCK 4.0 /* block width, in mean point spacings */
@@ -55,6 +70,9 @@
                            * past it no sliver is left, and pairs would only
                            * polish, at their high price (a 1000-point
                            * periodic set went from 18 s to the time limit) */
+#define LOST_Q 91.0      /* cached quality of a tet handed to peeling: no
+                          * move may destroy it (90 and up: not the
+                          * repair's) */
 #define REPAIR_COPIES 4  /* at most this many threads, each with a copy of
                           * the triangulation (300 MB at 1M points) */
 
@@ -65,6 +83,7 @@ typedef struct grid {
     int periodic;
     int32_t nb[3];
     double lo[3], w[3], len[3];
+    double in_lo[3], in_hi[3]; /* bounded: a box no point can leave */
 } grid;
 
 /* A committed move as the other copies replay it: the points it moved and
@@ -185,6 +204,36 @@ static void block_coords(const repair *r, int32_t block, int32_t k[3])
 /* The zone of the sequential sweep at the end of each round. */
 static const int32_t EVERYWHERE[3] = {-1, -1, -1};
 
+/* A bounded set's points never leave g->in_lo..in_hi, so only the part of
+ * a circumball inside that box can ever hold one. Near a face of the set
+ * the flat tets have vast circumballs that reach past every zone, though
+ * little of them lies inside the box: without this, most moves at a
+ * snapped face failed their zone and waited for the serial sweep. Narrows
+ * the ball (c, r2) to the box: on return, c[a] and rad[a] span, along each
+ * axis a, the part of the ball within the box (conservatively, with a
+ * slack for the rounding of the centre). 0 if nothing is left. */
+static int clip_ball(const grid *g, double c[3], double r2, double rad[3])
+{
+    double d2[3], r = sqrt(r2);
+    for (int a = 0; a < 3; a++) {
+        double slack = 1e-9 * (r + g->w[a]);
+        double d = fmax(g->in_lo[a] - c[a], c[a] - g->in_hi[a]) - slack;
+        d2[a] = d > 0 ? d * d : 0;
+    }
+    for (int a = 0; a < 3; a++) {
+        double left = r2 - d2[(a + 1) % 3] - d2[(a + 2) % 3];
+        if (!(left >= 0))
+            return 0;
+        double lo = fmax(c[a] - sqrt(left), g->in_lo[a]);
+        double hi = fmin(c[a] + sqrt(left), g->in_hi[a]);
+        if (!(lo <= hi))
+            return 0;
+        c[a] = 0.5 * (lo + hi);
+        rad[a] = 0.5 * (hi - lo);
+    }
+    return 1;
+}
+
 /* Is the circumball of tet v inside zone k? Tets that are not kept (the
  * hull's, and the outer copies' of a periodic set) do not count: no score
  * reads them, and the kept tets alone are the same in every copy. */
@@ -204,10 +253,14 @@ static int ball_in_zone(const repair *r, const dl_space *s,
         return 1;
     if (!dl_space_circumball(s, v, c, &r2))
         return 0;
-    double rad = sqrt(r2);
-    return axis_ball_in_zone(r, 0, k[0], c[0], rad) &&
-           axis_ball_in_zone(r, 1, k[1], c[1], rad) &&
-           axis_ball_in_zone(r, 2, k[2], c[2], rad);
+    double rad[3];
+    if (!s->periodic && !clip_ball(&r->g, c, r2, rad))
+        return 0;
+    if (s->periodic)
+        rad[0] = rad[1] = rad[2] = sqrt(r2);
+    return axis_ball_in_zone(r, 0, k[0], c[0], rad[0]) &&
+           axis_ball_in_zone(r, 1, k[1], c[1], rad[1]) &&
+           axis_ball_in_zone(r, 2, k[2], c[2], rad[2]);
 }
 
 /* Does the open transaction stay inside zone k: the circumballs of the
@@ -234,6 +287,23 @@ static int tx_in_zone(const repair *r, const worker *w, const int32_t k[3],
     return 1;
 }
 
+/* Along axis a, where a bounded set's points can be: within their balls,
+ * and in the box that pinned faces keep them in. */
+static void in_box(const dl_engine *e, int a, double *lo, double *hi)
+{
+    *lo = INFINITY;
+    *hi = -INFINITY;
+    for (int32_t i = 0; i < e->n; i++) {
+        double x = e->orig[3 * (size_t)i + a], b = e->phi * e->nn[i];
+        *lo = fmin(*lo, x - b);
+        *hi = fmax(*hi, x + b);
+    }
+    if (e->fix != NULL) {
+        *lo = fmax(*lo, e->lo[a]);
+        *hi = fmin(*hi, e->hi[a]);
+    }
+}
+
 static void grid_init(repair *r)
 {
     const dl_engine *e = r->e;
@@ -253,6 +323,7 @@ static void grid_init(repair *r)
             }
             g->lo[a] = lo;
             g->len[a] = hi > lo ? hi - lo : 1;
+            in_box(e, a, &g->in_lo[a], &g->in_hi[a]);
         }
         vol *= g->len[a];
     }
@@ -398,14 +469,19 @@ static int grow_cache(worker *w)
 }
 
 /* The worst of the tets the open transaction killed that existed before
- * it (the quality they had, as cached). */
+ * it (the quality they had, as cached), or LOST_Q when it killed a tet
+ * handed to peeling: no candidate can beat that. */
 static double killed_min(const worker *w)
 {
     const dl_tri *t = w->sp.tri;
     double lo = 90;
     for (int32_t k = 0; k < dl_tri_nkilled(t); k++)
-        if (dl_tri_killed_tet(t, k) != NULL)
-            lo = fmin(lo, w->q[dl_tri_killed_slot(t, k)]);
+        if (dl_tri_killed_tet(t, k) != NULL) {
+            double q = w->q[dl_tri_killed_slot(t, k)];
+            if (q >= LOST_Q)
+                return LOST_Q;
+            lo = fmin(lo, q);
+        }
     return lo;
 }
 
@@ -592,6 +668,8 @@ static int probe_loses(const repair *r, worker *w, int32_t i,
     for (int32_t k = 0; k < ndead; k++) {
         if (infinite(tv + 4 * (size_t)dead[k]))
             hull = 1; /* not kept: its quality does not count */
+        else if (!dl_tri_fresh(t, dead[k]) && w->q[dead[k]] >= LOST_Q)
+            return 1;
         else if (!dl_tri_fresh(t, dead[k]))
             lo = fmin(lo, w->q[dead[k]]);
     }
@@ -654,6 +732,8 @@ static int open_trials(const repair *r, worker *w, const int32_t k[3],
         w->zone_hit = 1;
         rc = DL_EGEOM;
     }
+    if (rc == DL_OK && killed_min(w) >= LOST_Q)
+        rc = DL_EGEOM; /* the point is a vertex of a tet peeling takes */
     if (rc == DL_OK) {
         dl_tri_mark(w->sp.tri);
         *from = dl_tri_nkilled(w->sp.tri);
@@ -1277,100 +1357,59 @@ static void workers_free(repair *r)
 /* With snapped box faces the repair stalls on tets at the boundary that no
  * move within the balls can mend (across the edges of the box, where points
  * slide only along a line, or over points just under a face). Left among
- * the bad tets they would hold the worst down, and the repair would stop
- * with the tets inside still below the bar (a 10k jittered cube: 7.6
- * degrees). So when it stalls below the bar, the bad tets that peeling can
- * reach (a hull face or four hull vertices, or one such tet between them
- * and the boundary, or a face shared with a given-up tet) are given up;
- * if there are none, the stuck ones near the worst are given up anyway,
- * so that the rest goes on (peeling then reaches them through two good
- * tets, peel.c). A given-up tet counts as skin: it is no longer tried nor
- * counted, and a move may destroy it, but what the move makes must still
- * beat everything else it destroys. */
+ * the bad tets they would hold the worst down, and the repair would spend
+ * its time limit on them with the tets inside still below the bar (a 100k
+ * jittered cube: 5000 tets under the faces took 45 s of stalled rounds).
+ * So at the first stall below the bar, every tet that peeling would take
+ * if the repair stopped there is handed to it: the same peel is run on the
+ * repair's copy. A handed tet is frozen (LOST_Q): no move may destroy it,
+ * so that peeling finds at the end what it was handed; a move that could
+ * mend it would also cut the path through bad tets by which peeling
+ * reaches those behind it (an unseen tet of 16.95 degrees stayed so). If
+ * peeling would take nothing, the stuck tets near the worst are given up
+ * anyway (cached as 90, which a move may destroy), so that the rest goes
+ * on. */
 
-/* Can peeling reach tet s from the start: a hull face, or four hull
- * vertices (hull[v] set)? */
-static int peelable(const dl_space *sp, int32_t s, const uint8_t *hull)
-{
-    const int32_t *tv = dl_tri_tets(sp->tri), *nb = dl_tri_nbrs(sp->tri);
-    const int32_t *v = tv + 4 * (size_t)s;
-    for (int i = 0; i < 4; i++)
-        if (infinite(tv + (nb[4 * (size_t)s + i] & ~3)))
-            return 1;
-    return hull[v[0]] && hull[v[1]] && hull[v[2]] && hull[v[3]];
-}
-
-/* Does one tet that peeling can reach shield tet s from the boundary?
- * Peeling takes s then too, with its shield (peel.c). */
-static int shielded(const dl_space *sp, int32_t s, const uint8_t *hull)
-{
-    const int32_t *tv = dl_tri_tets(sp->tri), *nb = dl_tri_nbrs(sp->tri);
-    for (int i = 0; i < 4; i++) {
-        int32_t m = nb[4 * (size_t)s + i] >> 2;
-        if (!infinite(tv + 4 * (size_t)m) && peelable(sp, m, hull))
-            return 1;
-    }
-    return 0;
-}
-
-/* Gives up the tet in slot s of worker 0, and the same tet in the other
- * copies: its cached quality becomes 90, as a skin tet's. */
-static void lose(repair *r, int32_t s)
+/* Caches quality q for tet s (slot s of worker 0) in every copy. */
+static void lose(repair *r, int32_t s, double q)
 {
     int32_t v[4];
     memcpy(v, dl_tri_tets(r->w[0].sp.tri) + 4 * (size_t)s, sizeof v);
     dl_space_sort_tet(v);
-    r->w[0].q[s] = 90.0;
+    r->w[0].q[s] = q;
     for (int k = 1; k < r->nw; k++) {
         int32_t m = find_tet(&r->w[k], v);
         if (m >= 0)
-            r->w[k].q[m] = 90.0;
+            r->w[k].q[m] = q;
     }
     r->nlost++;
 }
 
-/* Gives up the tets below thr that peeling can reach (all of them with
- * anywhere): those with a hull face or four hull vertices, or behind one
- * such tet, and the tets below thr that these shield (a face shared with a
- * given-up tet), as peeling them exposes those. The set does not depend on
- * slot order. Returns how many (-1: out of memory). */
-static int32_t give_up(repair *r, double thr, int anywhere)
+/* Hands to peeling the tets it would remove if the repair stopped now
+ * (dl_peel at bar thr on worker 0's copy, with the final peel's rules, so
+ * that what is handed here is what peeling takes at the end), unless that
+ * is more than share of the tets; or with anywhere gives up every tet
+ * below thr. Neither depends on slot order. Returns how many (-1: out of
+ * memory). */
+static int32_t give_up(repair *r, double thr, int anywhere, double share)
 {
     const worker *w = &r->w[0];
-    const dl_tri *t = w->sp.tri;
-    const int32_t *tv = dl_tri_tets(t), *nb = dl_tri_nbrs(t);
-    int32_t ns = dl_tri_nslots(t), old = r->nlost, top = 0;
-    uint8_t *hull = calloc((size_t)dl_tri_npoints(t) + 1, 1);
-    uint8_t *seen = calloc((size_t)ns + 1, 1);
-    int32_t *stack = malloc(((size_t)ns + 1) * sizeof *stack);
-    int rc = hull && seen && stack ? DL_OK : DL_ENOMEM;
-    for (int32_t s = 0; rc == DL_OK && s < ns; s++)
-        if (tv[4 * (size_t)s] != DL_DEAD && infinite(tv + 4 * (size_t)s))
-            for (int k = 0; k < 4; k++)
-                if (tv[4 * (size_t)s + k] != DL_VINF)
-                    hull[tv[4 * (size_t)s + k]] = 1;
-    for (int32_t s = 0; rc == DL_OK && s < ns; s++)
-        if (tv[4 * (size_t)s] != DL_DEAD && w->q[s] < thr &&
-            (anywhere || peelable(&w->sp, s, hull) ||
-             shielded(&w->sp, s, hull))) {
-            seen[s] = 1;
-            stack[top++] = s;
-        }
-    while (rc == DL_OK && top > 0) {
-        int32_t s = stack[--top];
-        lose(r, s);
-        for (int i = 0; i < 4; i++) {
-            int32_t m = nb[4 * (size_t)s + i] >> 2;
-            if (!seen[m] && tv[4 * (size_t)m] != DL_DEAD &&
-                w->q[m] < thr) {
-                seen[m] = 1;
-                stack[top++] = m;
-            }
-        }
-    }
-    free(hull);
-    free(seen);
-    free(stack);
+    const dl_engine *e = r->e;
+    int32_t ns = dl_tri_nslots(w->sp.tri), old = r->nlost, peeled = 0;
+    uint8_t *skip = anywhere ? NULL : calloc((size_t)ns + 1, 1);
+    int rc = anywhere || skip != NULL ? DL_OK : DL_ENOMEM;
+    if (rc == DL_OK && !anywhere)
+        rc = dl_peel(&w->sp, thr, e->skin, 1, e->threads, skip, &peeled);
+    int32_t kept = 0;
+    for (int32_t s = 0; rc == DL_OK && !anywhere && s < ns; s++)
+        kept += dl_space_kept(&w->sp, s);
+    int take = anywhere || peeled <= share * kept; /* else too dear yet */
+    for (int32_t s = 0; rc == DL_OK && take && s < ns; s++)
+        if (anywhere && dl_space_kept(&w->sp, s) && w->q[s] < thr)
+            lose(r, s, 90.0);
+        else if (!anywhere && skip[s] && w->q[s] < LOST_Q)
+            lose(r, s, LOST_Q);
+    free(skip);
     for (int k = 1; k < r->nw; k++)
         if (r->w[k].err != DL_OK)
             rc = r->w[k].err;
@@ -1380,7 +1419,11 @@ static int32_t give_up(repair *r, double thr, int anywhere)
 /* Without a target the repair lifts the worst tets a band at a time. With
  * snapped faces many tets at the boundary stall it, each costing a stall
  * before it is given up, band after band; so it aims at the sliver bar at
- * once while the worst is below it, as a target would. */
+ * once while the worst is below it, as a target would, and at the bar
+ * alone: once the boundary is handed to peeling, the few tets left below
+ * it then get rounds of their own, with more candidates each, instead of
+ * rounds over every tet in a band 3 degrees wide (an unseen 100k jittered
+ * cube: 17.36 degrees on the time limit with bands, 18.0004 without). */
 static double sliver_floor(const dl_engine *e, double worst)
 {
     return e->home != NULL && e->opt->peel && worst < DL_SLIVER_DIHEDRAL
@@ -1388,19 +1431,25 @@ static double sliver_floor(const dl_engine *e, double worst)
                : 0;
 }
 
-/* After a stall below the bar (the target, or without one the sliver
- * bar), gives up the tets below it that peeling can reach, or else those
- * within PAIR_BAND of the worst. 1 if some were. */
-static int lose_stuck(repair *r, double worst, int *rc)
+/* After stalled rounds without progress below the bar (the target, or
+ * without one the sliver bar), hands to peeling the tets it would take, or
+ * after REPAIR_LOSE_ANY gives up those within PAIR_BAND of the worst. 1 if
+ * some were. */
+static int lose_stuck(repair *r, double worst, int stalled, int *rc)
 {
     const dl_engine *e = r->e;
     double target = e->opt->target_dihedral;
     double bar = target > 0 ? target : DL_SLIVER_DIHEDRAL;
     if (e->home == NULL || !e->opt->peel || worst >= bar)
         return 0; /* without snapped faces the skin is given up at start */
-    int32_t gone = give_up(r, bar, 0);
-    if (gone == 0) /* out of peeling's reach: go on without them */
-        gone = give_up(r, worst + PAIR_BAND, 1);
+    /* at the first stall only if peeling would take few: then the rounds
+     * after it would spend their time on tets peeling takes anyway, while
+     * where it would take many (the outer layer is a larger share of a
+     * smaller set) another round still saves some of them */
+    double share = stalled >= REPAIR_LOSE_LATE ? 1.0 : REPAIR_HAND_SHARE;
+    int32_t gone = give_up(r, bar, 0, share);
+    if (gone == 0 && stalled >= REPAIR_LOSE_ANY) /* out of peeling's reach */
+        gone = give_up(r, worst + PAIR_BAND, 1, 1.0);
     if (gone < 0)
         *rc = DL_ENOMEM;
     return gone > 0;
@@ -1435,7 +1484,8 @@ int dl_repair_run(dl_engine *e)
             break;
         }
         if (target <= 0)
-            thr = fmax(gmin + REPAIR_STEP, sliver_floor(e, gmin));
+            thr = sliver_floor(e, gmin) > 0 ? sliver_floor(e, gmin)
+                                            : gmin + REPAIR_STEP;
         r.floor = gmin;
         double before = shortfall(&r, thr, NULL), after;
         int32_t moves = 0;
@@ -1461,7 +1511,7 @@ int dl_repair_run(dl_engine *e)
         stalled = progress ? 0 : stalled + 1;
         gmin = after;
         /* each round rotates the candidates and tries more: give it a few */
-        if (stalled >= REPAIR_LOSE && lose_stuck(&r, after, &rc)) {
+        if (stalled >= REPAIR_LOSE && lose_stuck(&r, after, stalled, &rc)) {
             stalled = 0;
             shortfall(&r, 0, &gmin);
             continue;

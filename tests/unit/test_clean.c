@@ -164,8 +164,9 @@ static void quad_face(const quad *q, int k, int32_t f[3])
 
 /* The tets TetGen has and the output lacks are the peeled ones: there
  * must be n_peeled of them, each a sliver below the target or a shield (a
- * good tet sharing a face with a peeled sliver: peeling takes the good tets
- * that stand between a sliver and the boundary), and (when the target is
+ * good tet sharing a face with a peeled sliver, or with snapped faces with
+ * such a shield: peeling takes the good tets that stand between a sliver
+ * and the boundary), and (when the target is
  * promised) at most 12% of all at 10k points, a share that grows as the
  * surface's, with n^(-1/3) (the 2000 points of DL_TEST_FAST peel 14%). */
 static void check_peeled(const dl_mesh *m, const int32_t *tg, int32_t ntg,
@@ -196,15 +197,29 @@ static void check_peeled(const dl_mesh *m, const int32_t *tg, int32_t ntg,
         missing++;
     }
     qsort(bad_faces, (size_t)nbf, 3 * sizeof *bad_faces, tri_cmp);
-    for (int32_t t = 0; t < missing; t++) {
-        int shields = 0;
-        for (int k = 0; good[t] && k < 4; k++) {
+    /* good[t] 2: a shield next to a peeled sliver; its faces join the
+     * list, for the good tets one further (snapped faces, peel.c) */
+    int32_t nsf = nbf;
+    for (int32_t t = 0; t < missing; t++)
+        for (int k = 0; good[t] == 1 && k < 4; k++) {
             int32_t f[3];
             quad_face(&gone[t], k, f);
-            shields |= bsearch(f, bad_faces, (size_t)nbf, 3 * sizeof *f,
-                               tri_cmp) != NULL;
+            if (bsearch(f, bad_faces, (size_t)nbf, 3 * sizeof *f, tri_cmp))
+                good[t] = 2;
         }
-        unshielding += good[t] && !shields;
+    for (int32_t t = 0; t < missing; t++)
+        for (int k = 0; good[t] == 2 && k < 4; k++)
+            quad_face(&gone[t], k, bad_faces + 3 * (size_t)nsf++);
+    qsort(bad_faces, (size_t)nsf, 3 * sizeof *bad_faces, tri_cmp);
+    for (int32_t t = 0; t < missing; t++) {
+        int shields = good[t] != 1;
+        for (int k = 0; !shields && k < 4; k++) {
+            int32_t f[3];
+            quad_face(&gone[t], k, f);
+            shields = bsearch(f, bad_faces, (size_t)nsf, 3 * sizeof *f,
+                              tri_cmp) != NULL;
+        }
+        unshielding += !shields;
     }
     CHECK(missing == n_peeled, "%s: %d TetGen tets missing, %d peeled",
           label, (int)missing, (int)n_peeled);
@@ -764,13 +779,16 @@ static void test_probe_same(void)
         int periodic, n;
         double target;
         int snap;
+        uint64_t seed; /* of the candidates: this bounded set's seed 8 makes
+                        * pair moves, as few seeds do since the zones are
+                        * clipped to the box */
         const char *name;
     } sets[] = {
-        {DL_GEN_JITTERED, 0, 3000, 0, 0, "jittered bounded"},
-        {DL_GEN_JITTERED, 1, 2000, 25, 0, "jittered periodic"},
-        {DL_GEN_BOX, 0, 1331, TARGET, 0, "box faces"},
+        {DL_GEN_JITTERED, 0, 3000, 0, 0, 8, "jittered bounded"},
+        {DL_GEN_JITTERED, 1, 2000, 25, 0, 7, "jittered periodic"},
+        {DL_GEN_BOX, 0, 1331, TARGET, 0, 7, "box faces"},
         /* probes whose cavity reaches the hull, on the snapped faces */
-        {DL_GEN_JITTERED, 0, 2000, 18, 1, "jittered bounded, snapped"},
+        {DL_GEN_JITTERED, 0, 2000, 18, 1, 7, "jittered bounded, snapped"},
     };
     for (size_t k = 0; k < sizeof sets / sizeof sets[0]; k++) {
         int32_t np = 0;
@@ -783,6 +801,7 @@ static void test_probe_same(void)
         options(&o, sets[k].periodic, 0.2, 2);
         o.target_dihedral = sets[k].target;
         o.snap_box = sets[k].snap;
+        o.seed = sets[k].seed;
         o.time_limit = 0;
         char label[64];
         snprintf(label, sizeof label, "%s, probe", sets[k].name);
