@@ -29,7 +29,7 @@ void dl_options_default(dl_options *o)
     o->seed = 1;
     o->threads = 0;
     o->peel = 1;
-    o->snap_box = 1;
+    o->snap_box = 0;
     o->periodic = 0;
     o->box[0] = o->box[1] = o->box[2] = 1;
     o->probe = 1;

@@ -1,12 +1,11 @@
 #!/bin/sh
-# test_snap.sh: snapping to the box (the default; --snap-box asks for it,
-# --no-snap-box turns it off) on a bounded cube-shaped set from Python's
-# random (tests/independent/gen.py). The independent checker judges the output
+# test_snap.sh: snapping to the box (--snap-box; --no-snap-box, the
+# default, leaves the boundary as it is) on a bounded cube-shaped set from
+# Python's random (tests/independent/gen.py). The independent checker judges the output
 # (impact bound against the ORIGINAL points, local Delaunay, the reported
 # figures, the 18-degree bar); this script adds what snapping promises:
 # far fewer tets peeled than without it, flat faces (points sharing the
-# extreme coordinate), and the same bits on 1 and 2 threads, with the flag
-# and without it.
+# extreme coordinate), and the same bits on 1 and 2 threads.
 # Prints "test_snap: N passed, N failed".
 BIN=${DL_BIN:-build/bin/desliver}
 DIR=$(dirname "$0")/../independent
@@ -30,7 +29,7 @@ clean() {
         { bad "clean $name $*"; cat "$tmp/err"; }
 }
 clean snap1 --snap-box --threads 1
-clean snap2 --threads 2
+clean snap2 --snap-box --threads 2
 clean plain --no-snap-box --threads 2
 
 if python3 "$DIR/check.py" "$tmp/in.json" "$tmp/snap2.json" \
@@ -43,7 +42,7 @@ mesh() {
             .repair_pair_moves, .repair_rounds, .peeled]' "$1"
 }
 if [ "$(mesh "$tmp/snap1.json")" = "$(mesh "$tmp/snap2.json")" ]; then ok; else
-    bad "--snap-box on 1 thread and the default on 2 give different outputs"
+    bad "--snap-box: 1 and 2 threads give different outputs"
 fi
 
 # peeled share with and without snapping, and the faces

@@ -562,7 +562,7 @@ static void test_bad_options(void)
     }
     /* good options apply; unknown top-level keys and escaped keys work */
     snprintf(buf, sizeof buf, "%s{\"max_impact\": 0.125, \"seed\": 42, "
-             "\"peel\": false, \"threads\": 3, \"snap_box\": false}, "
+             "\"peel\": false, \"threads\": 3, \"snap_box\": true}, "
              "\"extra\": {\"x\": [1]}, "
              "\"p\\u0065riodic\": false}", p);
     dlj_doc doc;
@@ -570,7 +570,7 @@ static void test_bad_options(void)
     int rc = dlj_parse(buf, strlen(buf), &doc, &err);
     CHECK(rc == DL_OK && doc.opt.max_impact == 0.125 && doc.opt.seed == 42
           && doc.opt.peel == 0 && doc.opt.threads == 3
-          && doc.opt.snap_box == 0,
+          && doc.opt.snap_box == 1,
           "options apply: %s", err.msg);
     CHECK(rc == DL_OK && dlj_doc_validate(&doc, &err) == DL_OK,
           "a valid document validates: %s", err.msg);
