@@ -732,13 +732,13 @@ static int open_trials(const repair *r, worker *w, const int32_t k[3],
         w->zone_hit = 1;
         rc = DL_EGEOM;
     }
-    if (rc == DL_OK && killed_min(w) >= LOST_Q)
-        rc = DL_EGEOM; /* the point is a vertex of a tet peeling takes */
     if (rc == DL_OK) {
         dl_tri_mark(w->sp.tri);
         *from = dl_tri_nkilled(w->sp.tri);
         rc = open_hole(r, w);
     }
+    if (rc == DL_OK && w->hole_lo >= LOST_Q)
+        rc = DL_EGEOM; /* the point is a vertex of a tet peeling takes */
     if (rc != DL_OK) {
         dl_tri_rollback(w->sp.tri);
         if (rc == DL_ENOMEM || rc == DL_EINTERNAL)
