@@ -254,10 +254,10 @@ static int ball_in_zone(const repair *r, const dl_space *s,
     if (!dl_space_circumball(s, v, c, &r2))
         return 0;
     double rad[3];
-    if (!s->periodic && !clip_ball(&r->g, c, r2, rad))
-        return 0;
     if (s->periodic)
         rad[0] = rad[1] = rad[2] = sqrt(r2);
+    else if (!clip_ball(&r->g, c, r2, rad))
+        return 0;
     return axis_ball_in_zone(r, 0, k[0], c[0], rad[0]) &&
            axis_ball_in_zone(r, 1, k[1], c[1], rad[1]) &&
            axis_ball_in_zone(r, 2, k[2], c[2], rad[2]);
@@ -668,10 +668,11 @@ static int probe_loses(const repair *r, worker *w, int32_t i,
     for (int32_t k = 0; k < ndead; k++) {
         if (infinite(tv + 4 * (size_t)dead[k]))
             hull = 1; /* not kept: its quality does not count */
-        else if (!dl_tri_fresh(t, dead[k]) && w->q[dead[k]] >= LOST_Q)
-            return 1;
-        else if (!dl_tri_fresh(t, dead[k]))
+        else if (!dl_tri_fresh(t, dead[k])) {
+            if (w->q[dead[k]] >= LOST_Q)
+                return 1; /* it would destroy a tet handed to peeling */
             lo = fmin(lo, w->q[dead[k]]);
+        }
     }
     double bar = fmax(best, lo + 1e-9);
     for (int32_t k = 0; k < w->nhole; k++)
@@ -1416,7 +1417,8 @@ static int32_t give_up(repair *r, double thr, int anywhere, double share)
     return rc != DL_OK ? -1 : r->nlost - old;
 }
 
-/* Without a target the repair lifts the worst tets a band at a time. With
+/* The top of a round's band without a target. The repair lifts the worst
+ * tets a band at a time, REPAIR_STEP above the worst. With
  * snapped faces many tets at the boundary stall it, each costing a stall
  * before it is given up, band after band; so it aims at the sliver bar at
  * once while the worst is below it, as a target would, and at the bar
@@ -1424,11 +1426,11 @@ static int32_t give_up(repair *r, double thr, int anywhere, double share)
  * it then get rounds of their own, with more candidates each, instead of
  * rounds over every tet in a band 3 degrees wide (an unseen 100k jittered
  * cube: 17.36 degrees on the time limit with bands, 18.0004 without). */
-static double sliver_floor(const dl_engine *e, double worst)
+static double band_top(const dl_engine *e, double worst)
 {
     return e->home != NULL && e->opt->peel && worst < DL_SLIVER_DIHEDRAL
                ? DL_SLIVER_DIHEDRAL
-               : 0;
+               : worst + REPAIR_STEP;
 }
 
 /* After stalled rounds without progress below the bar (the target, or
@@ -1484,8 +1486,7 @@ int dl_repair_run(dl_engine *e)
             break;
         }
         if (target <= 0)
-            thr = sliver_floor(e, gmin) > 0 ? sliver_floor(e, gmin)
-                                            : gmin + REPAIR_STEP;
+            thr = band_top(e, gmin);
         r.floor = gmin;
         double before = shortfall(&r, thr, NULL), after;
         int32_t moves = 0;
