@@ -478,9 +478,9 @@ components:
           type: boolean
           default: true
         snap_box:
-          description: bounded sets, move the points within their impact ball of a side of the bounding box onto a plane there, so that the side becomes a flat face (far fewer tets peeled; see the README)
+          description: bounded sets, move the points within their impact ball of a side of the bounding box onto a plane there, so that the side becomes a flat face (far fewer tets peeled; see the README); false leaves the boundary as it is
           type: boolean
-          default: false
+          default: true
 
     Input:
       type: object

@@ -2,7 +2,8 @@
  * TetGen's plain Delaunay of the same points, measured in the same run.
  * Usage: bench_clean FAMILY {periodic|bounded} N [--target D]
  *        [--time-limit S] [--threads T] [--max-impact F] [--seed S]
- *        [--tg-repeat R] [--no-probe] [--snap-box] [--tsv] [--header]
+ *        [--tg-repeat R] [--no-probe] [--snap-box|--no-snap-box] [--tsv]
+ *        [--header]
  * FAMILY: jittered (jitter 0.3 cell) or poisson (or grid, uniform).
  * TetGen has no periodic mode, so for periodic sets the reference is TetGen's
  * plain (bounded) Delaunay of the same N points: the same work as the bulk
@@ -90,7 +91,7 @@ static void usage(void)
     fprintf(stderr, "usage: bench_clean {jittered|poisson|grid|uniform|box} "
             "{periodic|bounded} N [--target D] [--time-limit S]\n"
             "       [--threads T] [--max-impact F] [--seed S] "
-            "[--tg-repeat R] [--snap-box] [--tsv] [--header]\n");
+            "[--tg-repeat R] [--snap-box|--no-snap-box] [--tsv] [--header]\n");
 }
 
 static int parse_double(const char *s, double *v)
@@ -147,6 +148,8 @@ static int parse_args(int argc, char **argv, args *a)
             a->opt.probe = 0;
         else if (strcmp(argv[i], "--snap-box") == 0)
             a->opt.snap_box = 1;
+        else if (strcmp(argv[i], "--no-snap-box") == 0)
+            a->opt.snap_box = 0;
         else if (strncmp(argv[i], "--", 2) == 0) {
             if (parse_option(a, argv[i], i + 1 < argc ? argv[i + 1] : NULL))
                 return -1;

@@ -15,7 +15,7 @@ static const char USAGE[] =
     "      [--seed S] [-o FILE]            deterministic test point sets\n"
     "  clean IN [-o OUT] [--max-impact F] [--target-dihedral D]\n"
     "      [--time-limit S] [--seed S] [--threads N] [--peel|--no-peel]\n"
-    "      [--snap-box] [--quiet] [--progress-fd FD]\n"
+    "      [--snap-box|--no-snap-box] [--quiet] [--progress-fd FD]\n"
     "                                      remove slivers (IN: .json/.node,"
     " '-')\n"
     "                                      OUT: .json, .vtu, .node/.ele\n"

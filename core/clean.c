@@ -29,7 +29,7 @@ void dl_options_default(dl_options *o)
     o->seed = 1;
     o->threads = 0;
     o->peel = 1;
-    o->snap_box = 0;
+    o->snap_box = 1;
     o->periodic = 0;
     o->box[0] = o->box[1] = o->box[2] = 1;
     o->probe = 1;
@@ -318,6 +318,20 @@ static int run_phases(run *r, const double *xyz)
     return finish(r, xyz);
 }
 
+/* With snapped faces, peeling's bar (and its far shields): the target, or
+ * the sliver bar, or below it what the repair reached when the time limit
+ * cut it short: a bar above the tets inside would eat into them, layer
+ * after layer (a 1M jittered cube at 9 degrees: 3.8% peeled, in 149 s). */
+static double far_bar(const dl_engine *e)
+{
+    if (e->home == NULL)
+        return 0;
+    if (e->opt->target_dihedral > 0)
+        return e->opt->target_dihedral;
+    double w = e->repair_worst;
+    return w > 0 && w < DL_SLIVER_DIHEDRAL ? w : DL_SLIVER_DIHEDRAL;
+}
+
 /* Peeling, then the output mesh and its quality. */
 static int output(run *r)
 {
@@ -328,9 +342,8 @@ static int output(run *r)
     if (skip == NULL)
         return dl_err_set(e->err, DL_ENOMEM, "out of memory peeling");
     if (!o->periodic && o->peel &&
-        (rc = dl_peel(&e->sp, o->target_dihedral, e->skin,
-                      e->home != NULL, e->threads,
-                      skip, &r->res->n_peeled))) {
+        (rc = dl_peel(&e->sp, o->target_dihedral, e->skin, far_bar(e),
+                      e->threads, skip, &r->res->n_peeled))) {
         free(skip);
         return dl_err_set(e->err, rc, "out of memory peeling");
     }

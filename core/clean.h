@@ -34,12 +34,12 @@ typedef struct dl_options {
     int threads;            /* 0 (default): all cores */
     int peel;               /* bounded sets: 1 peel hull slivers (default),
                                0 keep them; ignored when periodic */
-    int snap_box;           /* bounded sets: 1 moves the points within their
-                               impact ball of a side of the bounding box onto
-                               a plane there, so that the side becomes a flat
-                               face and the slivers under it go (box.c); 0
-                               (default) leaves the boundary as it is;
-                               ignored when periodic */
+    int snap_box;           /* bounded sets: 1 (default) moves the points
+                               within their impact ball of a side of the
+                               bounding box onto a plane there, so that the
+                               side becomes a flat face and the slivers
+                               under it go (box.c); 0 leaves the boundary as
+                               it is; ignored when periodic */
     int periodic;           /* 0 bounded (default), 1 periodic */
     double box[3];          /* periodic cell, default 1,1,1 */
     int probe;              /* 1 (default): the repair scores a candidate by

@@ -23,8 +23,13 @@ typedef struct dl_engine {
     dl_space sp;          /* the triangulation of cur */
     int32_t repair_rounds, repair_moves, repair_pairs;
     const char *repair_stop; /* see dl_result */
+    double repair_worst;  /* the worst of the tets the repair kept to (not
+                             the skin's, nor those it handed to peeling);
+                             0 when it did not run */
     uint8_t *skin;        /* bounded: per vertex, in the skin (repair.c);
                              the repair leaves it to peeling */
+    int skin_hull;        /* every hull face grows skin, box faces too (the
+                             repair's climb with snapped faces) */
     uint8_t *fix;         /* bounded, or NULL: per point, bit a set when
                              coordinate a must not change (a point on
                              axis-aligned faces of the hull stays on them) */
@@ -173,9 +178,10 @@ int dl_repair_run(dl_engine *e);
  * Vertices flagged in skin (may be NULL) count as boundary from the start.
  * thr <= 0: the worst tet away from the boundary sets the bar, raised to
  * DL_SLIVER_DIHEDRAL or the worst tet with no boundary vertex, whichever is
- * lower (found on threads threads). far: bad tets two good tets from the
- * boundary go too, with those tets (for snapped box faces). [fails: oom] */
-int dl_peel(const dl_space *s, double thr, const uint8_t *skin, int far,
+ * lower (found on threads threads). far > 0 (for snapped box faces): bad
+ * tets two good tets from the boundary go too, with those tets, and the
+ * bar is at least far. [fails: oom] */
+int dl_peel(const dl_space *s, double thr, const uint8_t *skin, double far,
             int threads, uint8_t *skip, int32_t *npeeled);
 
 /* Candidate offsets in the unit ball, shared by pass and repair: K points,

@@ -263,7 +263,7 @@ static int default_bar(const peeler *p, const uint8_t *touch, int threads,
     return rc;
 }
 
-int dl_peel(const dl_space *s, double thr, const uint8_t *skin, int far,
+int dl_peel(const dl_space *s, double thr, const uint8_t *skin, double far,
             int threads, uint8_t *skip, int32_t *npeeled)
 {
     int32_t ns = dl_tri_nslots(s->tri);
@@ -283,15 +283,15 @@ int dl_peel(const dl_space *s, double thr, const uint8_t *skin, int far,
         goto done;
     /* with snapped faces the tets the repair gave up are peeling's, deep
      * or not: they must not lower the bar */
-    if (far && p.thr < DL_SLIVER_DIHEDRAL)
-        p.thr = DL_SLIVER_DIHEDRAL;
+    if (p.thr < far)
+        p.thr = far;
     for (int32_t t = 0; t < ns; t++)
         if (touch[t])
             enqueue(&p, t);
     int32_t peeled = peel_closure(&p), k;
     memset(touch, 0, (size_t)ns + 1); /* from here: the shields */
     while ((k = mark_shields(&p, touch)) > 0 ||
-           (far && (k = mark_far_shields(&p, touch)) > 0)) {
+           (far > 0 && (k = mark_far_shields(&p, touch)) > 0)) {
         for (int32_t t = 0; t < ns; t++)
             if (touch[t]) {
                 touch[t] = 0;

@@ -44,6 +44,12 @@
                            * jittered set: 14.83 -> 18.28 degrees, 2.4 ->
                            * 5.0 s); past it, the remaining stalls only
                            * polish, and would cost time for nothing */
+#define REPAIR_PATIENCE_FACES 2 /* with snapped faces and no target, once
+                           * the worst tet is past the bar: it is then one the rounds at
+                           * the bar just lifted there, at a face, and the
+                           * rounds after it polish nothing (a 2000-point
+                           * jittered cube: 7 stalled rounds at 18.009
+                           * degrees, half the run) */
 #define REPAIR_LOSE 1     /* with snapped faces, stalled rounds before the
                            * tets peeling would take are handed to it when
                            * they are at most REPAIR_HAND_SHARE of all (a
@@ -130,6 +136,7 @@ typedef struct bad {
     int32_t v[4];    /* vertices, ascending */
     int32_t block;
     int colour;
+    int tier;        /* REPAIR_STEP-wide quality layer above the floor */
 } bad;
 
 typedef struct repair {
@@ -143,7 +150,8 @@ typedef struct repair {
     double thr;
     double floor;    /* the worst tet when the round began */
     int effort;
-    bad *b;          /* this round's bad tets, by colour, block, quality */
+    bad *b;          /* this round's bad tets, by tier, colour, block,
+                      * quality */
     int32_t nbad;
     int32_t *runs;   /* a colour's blocks: runs[k]..runs[k+1] in b */
     int32_t nruns;
@@ -151,6 +159,7 @@ typedef struct repair {
     uint32_t epoch;  /* counts the colours and sweeps */
     uint32_t *moved; /* per point: epoch << 3 | worker, of its last move */
     int32_t nlost;   /* bounded: tets given up to peeling */
+    int climb;       /* snapped: the bands before the bar (end_climb) */
 } repair;
 
 /* ---------- blocks and zones ---------- */
@@ -355,7 +364,8 @@ static void grid_init(repair *r)
  * tilted facet does. */
 static int skin_face(const dl_engine *e, const int32_t f[3])
 {
-    return e->fix == NULL || (e->fix[f[0]] & e->fix[f[1]] & e->fix[f[2]]) == 0;
+    return e->skin_hull || e->fix == NULL ||
+           (e->fix[f[0]] & e->fix[f[1]] & e->fix[f[2]]) == 0;
 }
 
 static int infinite(const int32_t *v)
@@ -902,6 +912,8 @@ static int improve_pair(const repair *r, worker *w, const int32_t k[3],
 static int cmp_bad(const void *a, const void *b)
 {
     const bad *x = a, *y = b;
+    if (x->tier != y->tier)
+        return x->tier - y->tier;
     if (x->colour != y->colour)
         return x->colour - y->colour;
     if (x->block != y->block)
@@ -931,8 +943,44 @@ static void place_bad(const repair *r, const dl_space *s, bad *b)
     b->colour = (k[0] & 1) | (k[1] & 1) << 1 | (k[2] & 1) << 2;
 }
 
+/* The tier of a tet of quality q: how many REPAIR_STEP layers above the
+ * round's floor it lies. A round at the snapped bar, far above the worst
+ * tet, goes through its tets a tier at a time, every block of a tier before
+ * the next, so that where the time limit cuts it the worst tets everywhere
+ * have had their turn, and each tier aims at its own top (aim): the rounds
+ * lift more of the tets at the faces before they stall and hand them to
+ * peeling (10k jittered cube: 2.54% of the tets peeled instead of 5.13%,
+ * 100k: 1.35% instead of 2.41%). Rounds at a target have one tier: there
+ * the tiers lifted less (a 6000-point periodic set stalled at 22.28
+ * degrees with a target of 23, which it reaches without them). */
+static int tiered(const repair *r)
+{
+    return r->e->opt->target_dihedral <= 0 && r->thr > r->floor + REPAIR_STEP;
+}
+
+static int tier_of(const repair *r, double q)
+{
+    if (!tiered(r))
+        return 0;
+    double t = floor((q - r->floor) / REPAIR_STEP);
+    return t < 0 ? 0 : t > 30 ? 30 : (int)t;
+}
+
+/* What the moves for bad tet b[j] aim at: the top of its tier. A move
+ * stops at the first candidate that reaches it, so a tet far below the
+ * threshold is lifted a tier's worth at the price of a band round, and
+ * the tets of one round cost what the bands would; the round still counts
+ * its progress against the threshold. */
+static double aim(const repair *r, int32_t j)
+{
+    if (!tiered(r))
+        return r->thr;
+    double top = r->floor + REPAIR_STEP * (r->b[j].tier + 1);
+    return top < r->thr ? top : r->thr;
+}
+
 /* Kept tets below the threshold (from worker 0, in step with the others),
- * by colour and block, worst first; tets named by sorted vertices. */
+ * by tier, colour and block, worst first; tets named by sorted vertices. */
 static int collect_bad(repair *r, double thr)
 {
     const worker *w = &r->w[0];
@@ -957,6 +1005,7 @@ static int collect_bad(repair *r, double thr)
         memcpy(b[n].v, tv + 4 * (size_t)s, sizeof b[n].v);
         dl_space_sort_tet(b[n].v);
         place_bad(r, &w->sp, &b[n]);
+        b[n].tier = tier_of(r, b[n].q);
         n++;
     }
     qsort(b, (size_t)n, sizeof *b, cmp_bad);
@@ -1042,7 +1091,8 @@ static int repair_by_pairs(const repair *r, worker *w, const int32_t k[3],
             if (w->err != DL_OK)
                 return 1;
             if (pu != pv && movable(r->e, pu) && movable(r->e, pv) &&
-                improve_pair(r, w, k, pu, pv, r->thr) && find_tet(w, v) < 0)
+                improve_pair(r, w, k, pu, pv, aim(r, j)) &&
+                find_tet(w, v) < 0)
                 return 0;
         }
     return 1;
@@ -1054,7 +1104,8 @@ static int repair_by_pairs(const repair *r, worker *w, const int32_t k[3],
 static void repair_tet(repair *r, worker *w, const int32_t k[3], int32_t j)
 {
     int32_t s = find_tet(w, r->b[j].v);
-    if (s < 0 || w->q[s] >= r->thr)
+    double to = aim(r, j);
+    if (s < 0 || w->q[s] >= to)
         return;
     /* its own vertices first, then the apexes of its neighbours (the
      * vertex across the face opposite each of them: entry nbr[f] of the
@@ -1074,7 +1125,7 @@ static void repair_tet(repair *r, worker *w, const int32_t k[3], int32_t j)
     w->zone_hit = 0;
     for (int m = 0; m < 8 && alive && w->err == DL_OK; m++)
         if (movers[m] >= 0 && /* not the infinite vertex */
-            improve_point(r, w, k, w->sp.orig[movers[m]], r->thr, r->effort))
+            improve_point(r, w, k, w->sp.orig[movers[m]], to, r->effort))
             /* a neighbour's move may help others and leave this one */
             alive = m >= 4 && find_tet(w, r->b[j].v) >= 0;
     if (alive && w->err == DL_OK && pair_worthy(r, j))
@@ -1221,8 +1272,32 @@ static int workers_err(const repair *r)
     return DL_OK;
 }
 
-/* One round over the bad tets, colour by colour; *moves receives the
- * number of moves made. */
+/* One (tier, colour) group of bad tets, from b[*first] on: its blocks in
+ * parallel, then every copy catches up. */
+static int run_group(repair *r, int32_t *first)
+{
+    int32_t j = *first;
+    r->nruns = 0;
+    for (; j < r->nbad && r->b[j].tier == r->b[*first].tier &&
+           r->b[j].colour == r->b[*first].colour; j++)
+        if (j == *first || r->b[j].block != r->b[j - 1].block)
+            r->runs[r->nruns++] = j;
+    r->runs[r->nruns] = j;
+    *first = j;
+    atomic_store(&r->next, 0);
+    r->epoch++;
+    int rc = dl_parallel_each(r->nw, colour_task, r);
+    if (rc == DL_OK && (rc = workers_err(r)) == DL_OK && r->nw > 1)
+        rc = dl_parallel_each(r->nw, sync_task, r);
+    if (rc == DL_OK)
+        rc = workers_err(r);
+    for (int k = 0; k < r->nw; k++)
+        clear_log(&r->w[k]);
+    return rc;
+}
+
+/* One round over the bad tets, tier by tier, each colour by colour, with
+ * the sweep after each tier; *moves receives the number of moves made. */
 static int run_round(repair *r, double thr, int effort, int32_t *moves)
 {
     r->thr = thr;
@@ -1235,29 +1310,13 @@ static int run_round(repair *r, double thr, int effort, int32_t *moves)
         return DL_ENOMEM;
     for (int k = 0; k < r->nw; k++)
         r->w[k].moves = r->w[k].pairs = 0;
-    int32_t first = 0;
-    for (int c = 0; c < 8 && rc == DL_OK && !time_is_up(r->e); c++) {
-        r->nruns = 0;
-        int32_t j = first;
-        for (; j < r->nbad && r->b[j].colour == c; j++)
-            if (j == first || r->b[j].block != r->b[j - 1].block)
-                r->runs[r->nruns++] = j;
-        r->runs[r->nruns] = j;
-        first = j;
-        if (r->nruns == 0)
-            continue;
-        atomic_store(&r->next, 0);
-        r->epoch++;
-        rc = dl_parallel_each(r->nw, colour_task, r);
-        if (rc == DL_OK && (rc = workers_err(r)) == DL_OK && r->nw > 1)
-            rc = dl_parallel_each(r->nw, sync_task, r);
-        if (rc == DL_OK)
-            rc = workers_err(r);
-        for (int k = 0; k < r->nw; k++)
-            clear_log(&r->w[k]);
+    for (int32_t j = 0; j < r->nbad && rc == DL_OK && !time_is_up(r->e);) {
+        int tier = r->b[j].tier;
+        rc = run_group(r, &j);
+        if (rc == DL_OK && (j == r->nbad || r->b[j].tier != tier ||
+                            time_is_up(r->e)))
+            rc = sweep(r);
     }
-    if (rc == DL_OK)
-        rc = sweep(r);
     *moves = 0;
     for (int k = 0; k < r->nw; k++) {
         *moves += r->w[k].moves;
@@ -1291,14 +1350,28 @@ static double shortfall(const repair *r, double thr, double *worst)
 
 /* ---------- the driver ---------- */
 
-/* Every slot's quality, for worker 0's cache, chunk k of the slots. */
-static void quality_task(void *arg, int32_t k)
+/* Every slot's quality, for worker k's cache, in chunks of the slots in
+ * parallel. */
+typedef struct cache_job {
+    repair *r;
+    int k;
+} cache_job;
+
+static void quality_task(void *arg, int32_t c)
 {
-    repair *r = arg;
-    const dl_space *s = &r->e->sp;
-    int32_t hi = dl_chunk_end(dl_tri_nslots(s->tri), k);
-    for (int32_t t = k * DL_CHUNK; t < hi; t++)
-        r->w[0].q[t] = slot_quality(r->e, s, t);
+    const cache_job *job = arg;
+    worker *w = &job->r->w[job->k];
+    int32_t hi = dl_chunk_end(dl_tri_nslots(w->sp.tri), c);
+    for (int32_t t = c * DL_CHUNK; t < hi; t++)
+        w->q[t] = slot_quality(job->r->e, &w->sp, t);
+}
+
+static int cache_quality(repair *r, int k)
+{
+    cache_job job = {r, k};
+    return dl_parallel_for(r->e->threads,
+                           dl_chunks(dl_tri_nslots(r->w[k].sp.tri)),
+                           quality_task, &job);
 }
 
 /* Worker 0 works on the engine's space, the others on copies of it. */
@@ -1318,8 +1391,7 @@ static int workers_init(repair *r)
                               ? e->opt->target_dihedral
                               : DL_SLIVER_DIHEDRAL);
     if (rc == DL_OK)
-        dl_parallel_for(e->threads, dl_chunks(dl_tri_nslots(e->sp.tri)),
-                        quality_task, r);
+        rc = cache_quality(r, 0);
     for (; rc == DL_OK && r->nw < nw; r->nw++) {
         worker *w = &r->w[r->nw];
         if (dl_space_copy(&e->sp, &w->sp, NULL) != DL_OK ||
@@ -1400,7 +1472,7 @@ static int32_t give_up(repair *r, double thr, int anywhere, double share)
     uint8_t *skip = anywhere ? NULL : calloc((size_t)ns + 1, 1);
     int rc = anywhere || skip != NULL ? DL_OK : DL_ENOMEM;
     if (rc == DL_OK && !anywhere)
-        rc = dl_peel(&w->sp, thr, e->skin, 1, e->threads, skip, &peeled);
+        rc = dl_peel(&w->sp, thr, e->skin, thr, e->threads, skip, &peeled);
     int32_t kept = 0;
     for (int32_t s = 0; rc == DL_OK && !anywhere && s < ns; s++)
         kept += dl_space_kept(&w->sp, s);
@@ -1418,19 +1490,46 @@ static int32_t give_up(repair *r, double thr, int anywhere, double share)
 }
 
 /* The top of a round's band without a target. The repair lifts the worst
- * tets a band at a time, REPAIR_STEP above the worst. With
- * snapped faces many tets at the boundary stall it, each costing a stall
- * before it is given up, band after band; so it aims at the sliver bar at
- * once while the worst is below it, as a target would, and at the bar
- * alone: once the boundary is handed to peeling, the few tets left below
- * it then get rounds of their own, with more candidates each, instead of
- * rounds over every tet in a band 3 degrees wide (an unseen 100k jittered
- * cube: 17.36 degrees on the time limit with bands, 18.0004 without). */
-static double band_top(const dl_engine *e, double worst)
+ * tets a band at a time, REPAIR_STEP above the worst. With snapped faces,
+ * once the climb is over (see end_climb), it aims at the sliver bar while
+ * the worst is below it, as a target would, and at the bar alone: the
+ * boundary is then handed to peeling at the stalls, and the few tets left
+ * below the bar get rounds of their own, with more candidates each,
+ * instead of rounds over every tet in a band 3 degrees wide (an unseen
+ * 100k jittered cube: 17.36 degrees on the time limit with bands, 18.0004
+ * without). */
+static double band_top(const dl_engine *e, int climb, double worst)
 {
-    return e->home != NULL && e->opt->peel && worst < DL_SLIVER_DIHEDRAL
+    return !climb && e->home != NULL && e->opt->peel &&
+                   worst < DL_SLIVER_DIHEDRAL
                ? DL_SLIVER_DIHEDRAL
                : worst + REPAIR_STEP;
+}
+
+/* With snapped faces and no target the repair first climbs as it would
+ * without them: in bands, with every hull face growing skin. Rounds at the
+ * bar over every tet below it from the start cost too much for the time
+ * limit at 1M points (one round did not end in 60 s, and the blocks it had
+ * not reached kept their slivers), and bands stall, round after round, on
+ * tets at the faces that no move mends. When the bands reach the bar, or
+ * stall for REPAIR_PATIENCE rounds, the climb ends: the skin shrinks to
+ * what grows from the box's edges, and the tets on the faces are the
+ * repair's again, for the rounds at the bar and the hand-over to peeling
+ * at their stalls (handing them over at once, when peeling would take
+ * under 2% of the tets, peeled 1.10% of a 100k Poisson-disk cube instead
+ * of 0.17%). If the time limit ends the climb, peeling takes the skin, as
+ * without snapping. Returns an error code. */
+static int end_climb(repair *r)
+{
+    dl_engine *e = r->e;
+    r->climb = 0;
+    e->skin_hull = 0;
+    free(e->skin);
+    e->skin = NULL;
+    int rc = mark_skin(e, DL_SLIVER_DIHEDRAL);
+    for (int k = 0; rc == DL_OK && k < r->nw; k++)
+        rc = cache_quality(r, k);
+    return rc;
 }
 
 /* After stalled rounds without progress below the bar (the target, or
@@ -1457,6 +1556,16 @@ static int lose_stuck(repair *r, double worst, int stalled, int *rc)
     return gone > 0;
 }
 
+/* Stalled rounds before the repair stops, with the worst tet at worst. */
+static int patience(const dl_engine *e, double worst)
+{
+    if (worst < DL_SLIVER_DIHEDRAL)
+        return REPAIR_PATIENCE_SLIVER;
+    return e->home != NULL && e->opt->target_dihedral <= 0
+               ? REPAIR_PATIENCE_FACES
+               : REPAIR_PATIENCE;
+}
+
 /* Rounds over the tets below a threshold: the target, or without one a
  * level a little above the worst tet. A round makes progress when the worst
  * tet rises or the tets below the level fall short of it by less in all:
@@ -1471,8 +1580,10 @@ int dl_repair_run(dl_engine *e)
     atomic_init(&r.next, 0);
     dl_candidates(r.cand);
     grid_init(&r);
-    int rc = workers_init(&r);
     double target = e->opt->target_dihedral, thr = target;
+    r.climb = e->home != NULL && e->opt->peel && target <= 0;
+    e->skin_hull = r.climb;
+    int rc = workers_init(&r);
     double stop_at = target > 0 ? target : DL_REPAIR_CEILING;
     const char *reached = target > 0 ? "target" : "ceiling";
     int stalled = 0; /* rounds in a row without progress */
@@ -1485,8 +1596,13 @@ int dl_repair_run(dl_engine *e)
             e->repair_stop = reached;
             break;
         }
+        if (r.climb && gmin + REPAIR_STEP >= DL_SLIVER_DIHEDRAL) {
+            if ((rc = end_climb(&r)) != DL_OK)
+                break;
+            shortfall(&r, 0, &gmin);
+        }
         if (target <= 0)
-            thr = band_top(e, gmin);
+            thr = band_top(e, r.climb, gmin);
         r.floor = gmin;
         double before = shortfall(&r, thr, NULL), after;
         int32_t moves = 0;
@@ -1511,19 +1627,28 @@ int dl_repair_run(dl_engine *e)
                        left <= (1 - REPAIR_SHRINK) * before);
         stalled = progress ? 0 : stalled + 1;
         gmin = after;
+        if (r.climb) {
+            if (stalled >= REPAIR_PATIENCE) {
+                if ((rc = end_climb(&r)) != DL_OK)
+                    break;
+                stalled = 0;
+                shortfall(&r, 0, &gmin);
+            }
+            continue;
+        }
         /* each round rotates the candidates and tries more: give it a few */
         if (stalled >= REPAIR_LOSE && lose_stuck(&r, after, stalled, &rc)) {
             stalled = 0;
             shortfall(&r, 0, &gmin);
             continue;
         }
-        if (rc != DL_OK ||
-            stalled >= (after < DL_SLIVER_DIHEDRAL ? REPAIR_PATIENCE_SLIVER
-                                                   : REPAIR_PATIENCE))
+        if (rc != DL_OK || stalled >= patience(e, after))
             break;
     }
     if (r.round == REPAIR_ROUNDS)
         e->repair_stop = "round_limit";
+    if (rc == DL_OK)
+        shortfall(&r, 0, &e->repair_worst);
     workers_free(&r);
     return rc;
 }

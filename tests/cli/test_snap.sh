@@ -1,11 +1,13 @@
 #!/bin/sh
-# test_snap.sh: snapping to the box (--snap-box; --no-snap-box, the
-# default, leaves the boundary as it is) on a bounded cube-shaped set from
-# Python's random (tests/independent/gen.py). The independent checker judges the output
-# (impact bound against the ORIGINAL points, local Delaunay, the reported
-# figures, the 18-degree bar); this script adds what snapping promises:
-# far fewer tets peeled than without it, flat faces (points sharing the
-# extreme coordinate), and the same bits on 1 and 2 threads.
+# test_snap.sh: snapping to the box (--snap-box, the default;
+# --no-snap-box leaves the boundary as it is) on a bounded cube-shaped set
+# from Python's random (tests/independent/gen.py), with a target of 18
+# degrees and without one (the repair's climb, then its rounds at the bar).
+# The independent checker judges the output (impact bound against the
+# ORIGINAL points, local Delaunay, the reported figures, the 18-degree bar);
+# this script adds what snapping promises: far fewer tets peeled than
+# without it, flat faces (points sharing the extreme coordinate), and the
+# same bits on 1 and 2 threads.
 # Prints "test_snap: N passed, N failed".
 BIN=${DL_BIN:-build/bin/desliver}
 DIR=$(dirname "$0")/../independent
@@ -25,28 +27,36 @@ python3 "$DIR/gen.py" poisson 3000 bounded 1301 "$tmp/in.json" >/dev/null
 clean() {
     name=$1; shift
     "$BIN" clean "$tmp/in.json" -o "$tmp/$name.json" --quiet \
-        --target-dihedral 18 --time-limit 0 "$@" 2>"$tmp/err" ||
+        --time-limit 0 "$@" 2>"$tmp/err" ||
         { bad "clean $name $*"; cat "$tmp/err"; }
 }
-clean snap1 --snap-box --threads 1
-clean snap2 --snap-box --threads 2
-clean plain --no-snap-box --threads 2
+clean snap1 --target-dihedral 18 --snap-box --threads 1
+clean snap2 --target-dihedral 18 --snap-box --threads 2
+clean plain --target-dihedral 18 --no-snap-box --threads 2
+clean auto1 --threads 1
+clean auto2 --threads 2
 
-if python3 "$DIR/check.py" "$tmp/in.json" "$tmp/snap2.json" \
-       --min-dihedral 18 >"$tmp/chk"; then ok; else
-    bad "the checker refused the snapped output"; head -5 "$tmp/chk"
-fi
+for name in snap2 auto2; do
+    if python3 "$DIR/check.py" "$tmp/in.json" "$tmp/$name.json" \
+           --min-dihedral 18 >"$tmp/chk"; then ok; else
+        bad "the checker refused the snapped output $name"; head -5 "$tmp/chk"
+    fi
+done
 # everything but the timings and the thread count
 mesh() {
     jq -c '[.points, .tetrahedra, .quality, .moved_points, .repair_moves,
             .repair_pair_moves, .repair_rounds, .peeled]' "$1"
 }
-if [ "$(mesh "$tmp/snap1.json")" = "$(mesh "$tmp/snap2.json")" ]; then ok; else
-    bad "--snap-box: 1 and 2 threads give different outputs"
-fi
+for name in snap auto; do
+    if [ "$(mesh "$tmp/${name}1.json")" = "$(mesh "$tmp/${name}2.json")" ]
+    then ok; else
+        bad "$name: 1 and 2 threads give different outputs"
+    fi
+done
 
 # peeled share with and without snapping, and the faces
-python3 - "$tmp/in.json" "$tmp/snap2.json" "$tmp/plain.json" >"$tmp/fig" <<'EOF'
+python3 - "$tmp/in.json" "$tmp/snap2.json" "$tmp/plain.json" \
+    "$tmp/auto2.json" >"$tmp/fig" <<'EOF'
 import json, sys
 pts = json.load(open(sys.argv[1]))["points"]
 def share(path):
@@ -54,6 +64,7 @@ def share(path):
     return d["peeled"] / (d["peeled"] + len(d["tetrahedra"])), d
 snap, ds = share(sys.argv[2])
 plain, _ = share(sys.argv[3])
+auto, _ = share(sys.argv[4])
 out = ds["points"]
 flat = 0
 for a in range(3):
@@ -62,15 +73,18 @@ for a in range(3):
         flat += sum(1 for p in out if p[a] == ext) >= 20
 orig_flat = sum(sum(1 for p in pts if p[a] == f(q[a] for q in pts)) >= 20
                 for a in range(3) for f in (min, max))
-print(f"{snap:.4f} {plain:.4f} {flat} {orig_flat}")
+print(f"{snap:.4f} {plain:.4f} {auto:.4f} {flat} {orig_flat}")
 EOF
-read -r snap plain flat orig_flat <"$tmp/fig"
-echo "test_snap: peeled $snap with --snap-box, $plain without;" \
-     "$flat of 6 sides flat (input: $orig_flat)"
-if python3 -c "import sys; sys.exit(not ($snap <= 0.03 and $snap * 3 < $plain))"
-then ok; else
-    bad "--snap-box peeled $snap of the tets (without: $plain)"
-fi
+read -r snap plain auto flat orig_flat <"$tmp/fig"
+echo "test_snap: peeled $snap with --snap-box at 18 degrees, $plain" \
+     "without, $auto without a target; $flat of 6 sides flat" \
+     "(input: $orig_flat)"
+for s in $snap $auto; do
+    if python3 -c "import sys; sys.exit(not ($s <= 0.03 and $s * 3 < $plain))"
+    then ok; else
+        bad "snapping peeled $s of the tets (without: $plain)"
+    fi
+done
 if [ "$flat" = 6 ] && [ "$orig_flat" = 0 ]; then ok; else
     bad "--snap-box: $flat of 6 sides flat (input: $orig_flat)"
 fi

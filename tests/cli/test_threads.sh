@@ -22,12 +22,17 @@ mesh() {
 }
 # periodic: a target high enough for many rounds (a tet's quality that
 # depended on which rotation of it a copy holds made 1 and 2 threads part
-# here); bounded: the default target, with the skin
+# here); bounded: the default target without snapping, with the skin, and
+# with snapping (the default: the climb, the rounds at the bar, the
+# hand-over to peeling), smaller and without a time limit, which the
+# ThreadSanitizer build would reach
 "$BIN" gen jittered 6000 --periodic --seed 3 -o "$tmp/p.json"
 "$BIN" gen jittered 6000 --seed 3 -o "$tmp/b.json"
+"$BIN" gen jittered 2000 --seed 3 -o "$tmp/s.json"
 opt_p="--target-dihedral 22"
-opt_b="--target-dihedral 0"
-for set in p b; do
+opt_b="--target-dihedral 0 --no-snap-box"
+opt_s="--time-limit 0"
+for set in p b s; do
     eval opt=\$opt_$set
     for t in 1 2 3; do
         "$BIN" clean "$tmp/$set.json" -o "$tmp/$set$t.json" $opt \
