@@ -319,9 +319,10 @@ static int run_phases(run *r, const double *xyz)
 }
 
 /* With snapped faces, peeling's bar (and its far shields): the target, or
- * the sliver bar, or below it what the repair reached when the time limit
- * cut it short: a bar above the tets inside would eat into them, layer
- * after layer (a 1M jittered cube at 9 degrees: 3.8% peeled, in 149 s). */
+ * the sliver bar, or below it the worst tet the repair kept (below it when
+ * the time limit cut the repair short): a bar above the tets inside would
+ * eat into them, layer after layer (a 1M jittered cube at 9 degrees: 3.8%
+ * peeled, in 149 s). */
 static double far_bar(const dl_engine *e)
 {
     if (e->home == NULL)

@@ -159,7 +159,6 @@ typedef struct repair {
     uint32_t epoch;  /* counts the colours and sweeps */
     uint32_t *moved; /* per point: epoch << 3 | worker, of its last move */
     int32_t nlost;   /* bounded: tets given up to peeling */
-    int climb;       /* snapped: the bands before the bar (end_climb) */
 } repair;
 
 /* ---------- blocks and zones ---------- */
@@ -1498,9 +1497,9 @@ static int32_t give_up(repair *r, double thr, int anywhere, double share)
  * instead of rounds over every tet in a band 3 degrees wide (an unseen
  * 100k jittered cube: 17.36 degrees on the time limit with bands, 18.0004
  * without). */
-static double band_top(const dl_engine *e, int climb, double worst)
+static double band_top(const dl_engine *e, double worst)
 {
-    return !climb && e->home != NULL && e->opt->peel &&
+    return !e->skin_hull && e->home != NULL && e->opt->peel &&
                    worst < DL_SLIVER_DIHEDRAL
                ? DL_SLIVER_DIHEDRAL
                : worst + REPAIR_STEP;
@@ -1522,7 +1521,6 @@ static double band_top(const dl_engine *e, int climb, double worst)
 static int end_climb(repair *r)
 {
     dl_engine *e = r->e;
-    r->climb = 0;
     e->skin_hull = 0;
     free(e->skin);
     e->skin = NULL;
@@ -1581,8 +1579,8 @@ int dl_repair_run(dl_engine *e)
     dl_candidates(r.cand);
     grid_init(&r);
     double target = e->opt->target_dihedral, thr = target;
-    r.climb = e->home != NULL && e->opt->peel && target <= 0;
-    e->skin_hull = r.climb;
+    /* the climb (end_climb) lasts while every hull face grows skin */
+    e->skin_hull = e->home != NULL && e->opt->peel && target <= 0;
     int rc = workers_init(&r);
     double stop_at = target > 0 ? target : DL_REPAIR_CEILING;
     const char *reached = target > 0 ? "target" : "ceiling";
@@ -1596,13 +1594,13 @@ int dl_repair_run(dl_engine *e)
             e->repair_stop = reached;
             break;
         }
-        if (r.climb && gmin + REPAIR_STEP >= DL_SLIVER_DIHEDRAL) {
+        if (e->skin_hull && gmin + REPAIR_STEP >= DL_SLIVER_DIHEDRAL) {
             if ((rc = end_climb(&r)) != DL_OK)
                 break;
             shortfall(&r, 0, &gmin);
         }
         if (target <= 0)
-            thr = band_top(e, r.climb, gmin);
+            thr = band_top(e, gmin);
         r.floor = gmin;
         double before = shortfall(&r, thr, NULL), after;
         int32_t moves = 0;
@@ -1627,7 +1625,7 @@ int dl_repair_run(dl_engine *e)
                        left <= (1 - REPAIR_SHRINK) * before);
         stalled = progress ? 0 : stalled + 1;
         gmin = after;
-        if (r.climb) {
+        if (e->skin_hull) {
             if (stalled >= REPAIR_PATIENCE) {
                 if ((rc = end_climb(&r)) != DL_OK)
                     break;
