@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bigmem.h"
 #include "order.h"
 #include "parallel.h"
 #include "predicates.h"
@@ -186,20 +187,20 @@ static int grow_tets(dl_tri *t, int32_t need)
         cap = need;
     if (cap > MAX_TETS)
         cap = MAX_TETS;
-    int32_t *tet = realloc(t->tet, (size_t)cap * 4 * sizeof *tet);
+    int32_t *tet = dl_big_realloc(t->tet, (size_t)cap * 4 * sizeof *tet);
     if (tet == NULL)
         return DL_ENOMEM;
     t->tet = tet;
-    int32_t *nbr = realloc(t->nbr, (size_t)cap * 4 * sizeof *nbr);
+    int32_t *nbr = dl_big_realloc(t->nbr, (size_t)cap * 4 * sizeof *nbr);
     if (nbr == NULL)
         return DL_ENOMEM;
     t->nbr = nbr;
-    uint32_t *mark = realloc(t->mark, (size_t)cap * sizeof *mark);
+    uint32_t *mark = dl_big_realloc(t->mark, (size_t)cap * sizeof *mark);
     if (mark == NULL)
         return DL_ENOMEM;
     memset(mark + t->cap_t, 0, (size_t)(cap - t->cap_t) * sizeof *mark);
     t->mark = mark;
-    uint32_t *born = realloc(t->born, (size_t)cap * sizeof *born);
+    uint32_t *born = dl_big_realloc(t->born, (size_t)cap * sizeof *born);
     if (born == NULL)
         return DL_ENOMEM;
     memset(born + t->cap_t, 0, (size_t)(cap - t->cap_t) * sizeof *born);
@@ -685,11 +686,11 @@ static int reserve_points(dl_tri *t, int32_t np)
 {
     if (np <= t->cap_p)
         return DL_OK;
-    double *x = realloc(t->xyz, (size_t)np * 3 * sizeof *x);
+    double *x = dl_big_realloc(t->xyz, (size_t)np * 3 * sizeof *x);
     if (x == NULL)
         return DL_ENOMEM;
     t->xyz = x;
-    int32_t *vt = realloc(t->vtet, (size_t)np * sizeof *vt);
+    int32_t *vt = dl_big_realloc(t->vtet, (size_t)np * sizeof *vt);
     if (vt == NULL)
         return DL_ENOMEM;
     t->vtet = vt;

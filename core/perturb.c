@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bigmem.h"
 #include "engine_internal.h"
 
 /* Tube radius as a fraction of the circle's radius: a candidate closer than
@@ -170,7 +171,7 @@ static void graph_task(void *arg, int32_t p)
 static int build_graph(const dl_engine *e, graph *g)
 {
     g->start = calloc((size_t)e->n + 1, sizeof *g->start);
-    int32_t *tmp = malloc((size_t)e->n * SLOT * sizeof *tmp + 1);
+    int32_t *tmp = dl_big_realloc(NULL, (size_t)e->n * SLOT * sizeof *tmp + 1);
     if (g->start == NULL || tmp == NULL) {
         free(tmp);
         return DL_ENOMEM;

@@ -30,6 +30,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bigmem.h"
 #include "engine_internal.h"
 
 #define REPAIR_CAND 24   /* candidates tried per vertex per attempt */
@@ -469,7 +470,7 @@ static int grow_cache(worker *w)
     if (ns <= w->qcap)
         return DL_OK;
     int32_t cap = ns + ns / 2 + 16;
-    double *q = realloc(w->q, (size_t)cap * sizeof *q);
+    double *q = dl_big_realloc(w->q, (size_t)cap * sizeof *q);
     if (q == NULL)
         return DL_ENOMEM;
     w->q = q;
@@ -1394,7 +1395,8 @@ static int workers_init(repair *r)
     for (; rc == DL_OK && r->nw < nw; r->nw++) {
         worker *w = &r->w[r->nw];
         if (dl_space_copy(&e->sp, &w->sp, NULL) != DL_OK ||
-            (w->q = malloc((size_t)r->w[0].qcap * sizeof *w->q)) == NULL) {
+            (w->q = dl_big_realloc(NULL, (size_t)r->w[0].qcap *
+                                        sizeof *w->q)) == NULL) {
             dl_space_free_copy(&w->sp);
             rc = DL_ENOMEM;
             break;
@@ -1488,6 +1490,14 @@ static int32_t give_up(repair *r, double thr, int anywhere, double share)
     return rc != DL_OK ? -1 : r->nlost - old;
 }
 
+/* Snapped faces, peeling and no target: the repair that climbs in bands
+ * first (end_climb), then works at the sliver bar and hands to peeling
+ * what stalls there. */
+static int climbs(const dl_engine *e)
+{
+    return e->home != NULL && e->opt->peel && e->opt->target_dihedral <= 0;
+}
+
 /* The top of a round's band without a target. The repair lifts the worst
  * tets a band at a time, REPAIR_STEP above the worst. With snapped faces,
  * once the climb is over (see end_climb), it aims at the sliver bar while
@@ -1499,8 +1509,7 @@ static int32_t give_up(repair *r, double thr, int anywhere, double share)
  * without). */
 static double band_top(const dl_engine *e, double worst)
 {
-    return !e->skin_hull && e->home != NULL && e->opt->peel &&
-                   worst < DL_SLIVER_DIHEDRAL
+    return !e->skin_hull && climbs(e) && worst < DL_SLIVER_DIHEDRAL
                ? DL_SLIVER_DIHEDRAL
                : worst + REPAIR_STEP;
 }
@@ -1580,7 +1589,7 @@ int dl_repair_run(dl_engine *e)
     grid_init(&r);
     double target = e->opt->target_dihedral, thr = target;
     /* the climb (end_climb) lasts while every hull face grows skin */
-    e->skin_hull = e->home != NULL && e->opt->peel && target <= 0;
+    e->skin_hull = climbs(e);
     int rc = workers_init(&r);
     double stop_at = target > 0 ? target : DL_REPAIR_CEILING;
     const char *reached = target > 0 ? "target" : "ceiling";

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bigmem.h"
 #include "parallel.h"
 #include "quality.h"
 
@@ -523,10 +524,11 @@ int dl_space_export(const dl_space *s, const uint8_t *skip, dl_mesh *out,
     out->nt = nt;
     out->periodic = s->periodic;
     memcpy(out->box, s->box, sizeof out->box);
-    out->xyz = malloc((size_t)s->n * 3 * sizeof *out->xyz);
-    out->tet = malloc((size_t)(nt > 0 ? nt : 1) * 4 * sizeof *out->tet);
+    out->xyz = dl_big_realloc(NULL, (size_t)s->n * 3 * sizeof *out->xyz);
+    out->tet = dl_big_realloc(NULL, (size_t)(nt > 0 ? nt : 1) * 4 *
+                                         sizeof *out->tet);
     if (s->periodic)
-        out->offset = malloc((size_t)(nt > 0 ? nt : 1) * 12);
+        out->offset = dl_big_realloc(NULL, (size_t)(nt > 0 ? nt : 1) * 12);
     if (!out->xyz || !out->tet || (s->periodic && !out->offset)) {
         dl_mesh_free(out);
         return oom(err);
