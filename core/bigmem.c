@@ -19,7 +19,7 @@ void *dl_big_realloc(void *p, size_t bytes)
         uintptr_t lo = ((uintptr_t)q + page - 1) & ~(page - 1);
         uintptr_t hi = ((uintptr_t)q + bytes) & ~(page - 1);
         /* only whole pages of this block; a refusal (a kernel without
-         * THP, a heap the kernel will not split) leaves plain pages */
+         * THP) leaves plain pages, which is all the hint can change */
         if (hi > lo)
             (void)madvise((void *)lo, hi - lo, MADV_HUGEPAGE);
     }

@@ -23,8 +23,7 @@ static int advised(const void *a)
     uintptr_t x = (uintptr_t)a;
     while (fgets(line, sizeof line, f) != NULL) {
         unsigned long lo, hi;
-        if (sscanf(line, "%lx-%lx ", &lo, &hi) == 2 && strchr(line, '-') <
-                                                           strchr(line, ' '))
+        if (sscanf(line, "%lx-%lx ", &lo, &hi) == 2) /* a mapping's header */
             inside = x >= lo && x < hi;
         else if (inside && strncmp(line, "VmFlags:", 8) == 0) {
             found = strstr(line, " hg") != NULL;
