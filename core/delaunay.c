@@ -48,6 +48,8 @@ struct dl_tri {
     ivec pcav, pbnd;        /* the last probe's cavities and their faces */
     int32_t pstart[DL_PROBE_MAX + 1]; /* point k's faces: pbnd[pstart[k]..] */
     uint32_t pguard, pnext; /* stamps of the last probe: [pguard, pnext) */
+    struct sphere_slot *sph; /* the probes' circumspheres (probe_conflict) */
+    uint32_t sph_epoch;     /* their validity: bumped when a point moves */
     int64_t *ekey;          /* edge hash for gluing new tets */
     int32_t *eval;
     int32_t ecap;
@@ -78,7 +80,37 @@ struct dl_tri {
  * part of its round (a value no DL_E* code takes). */
 enum { DEFER = 2 };
 
+/* The circumspheres of the tets the probes test, by slot, direct-mapped:
+ * the candidates for one point all probe the tets around the same hole,
+ * about twenty times each. An entry holds while its slot holds the same
+ * vertices, in the same order, and no point has moved since it was made
+ * (a slot can die and come back with the same vertices, one of them
+ * elsewhere). */
+enum { SPH_BITS = 10 };
+typedef struct sphere_slot {
+    int32_t slot, v[4];
+    uint32_t epoch;
+    dl_sphere s;
+} sphere_slot;
+
 /* ---------- small helpers ---------- */
+
+/* Some point has new coordinates: every cached circumsphere may be stale. */
+static void points_moved(dl_tri *t)
+{
+    if (++t->sph_epoch == 0) {
+        if (t->sph != NULL)
+            memset(t->sph, 0, ((size_t)1 << SPH_BITS) * sizeof *t->sph);
+        t->sph_epoch = 1; /* entries at 0 are never valid */
+    }
+}
+
+/* Every change of one point's coordinates goes through here. */
+static void set_point(dl_tri *t, int32_t v, const double p[3])
+{
+    memcpy(t->xyz + 3 * (size_t)v, p, 3 * sizeof(double));
+    points_moved(t);
+}
 
 /* The first of n fresh stamps (t->stamp + 1 .. + n, none held by a slot
  * yet). Before the counter would wrap, every mark is cleared, so that an old
@@ -157,6 +189,7 @@ void dl_tri_free(dl_tri *t)
     free(t->bmark);
     free(t->tx_pxyz);
     free(t->tup);
+    free(t->sph);
     ivec *vs[] = {&t->cav, &t->bnd, &t->fresh, &t->star, &t->link,
                   &t->inset, &t->pcav, &t->pbnd, &t->eused, &t->tx_created,
                   &t->tx_killed, &t->tx_kdata, &t->tx_nlog, &t->tx_pid,
@@ -337,8 +370,7 @@ static void rollback_to(dl_tri *t, const struct savepoint *sp)
     t->free_head = sp->free_head;
     for (int32_t k = t->tx_pid.n - 1; k >= sp->pid; k--) {
         int32_t v = t->tx_pid.a[k];
-        memcpy(t->xyz + 3 * (size_t)v, t->tx_pxyz + 3 * k,
-               3 * sizeof(double));
+        set_point(t, v, t->tx_pxyz + 3 * k);
         t->vtet[v] = -1;
     }
     for (int32_t k = sp->killed; k < t->tx_killed.n; k++)
@@ -425,6 +457,25 @@ static inline int conflicts(const dl_tri *t, const int32_t *v,
 static int in_conflict(const dl_tri *t, int32_t s, const double *p)
 {
     return conflicts(t, t->tet + 4 * (size_t)s, p);
+}
+
+/* in_conflict for a probe: a finite tet's sphere comes from the cache, and
+ * only what its filter cannot tell goes to the exact predicate. */
+static int probe_conflict(dl_tri *t, int32_t s, const double *p)
+{
+    const int32_t *v = t->tet + 4 * (size_t)s;
+    if (t->sph == NULL || v[0] < 0 || v[1] < 0 || v[2] < 0 || v[3] < 0)
+        return conflicts(t, v, p);
+    sphere_slot *c = t->sph + ((uint32_t)s * 2654435761u >> (32 - SPH_BITS));
+    if (c->slot != s || c->epoch != t->sph_epoch ||
+        memcmp(c->v, v, sizeof c->v) != 0) {
+        c->slot = s;
+        memcpy(c->v, v, sizeof c->v);
+        c->epoch = t->sph_epoch;
+        dl_sphere_init(&c->s, P(t, v[0]), P(t, v[1]), P(t, v[2]), P(t, v[3]));
+    }
+    int side = dl_sphere_side(&c->s, p);
+    return side != 0 ? side > 0 : conflicts(t, v, p);
 }
 
 /* Are the four vertices v of a tet all finite and on side k? */
@@ -571,7 +622,8 @@ static int grow_cavity(dl_tri *t, int32_t c, const double *p, uint32_t in,
             if (guard != 0 && m != out && m - guard < in - guard)
                 return 1;
             int rc;
-            if (m != out && in_conflict(t, n, p)) {
+            if (m != out && (guard != 0 ? probe_conflict(t, n, p)
+                                        : in_conflict(t, n, p))) {
                 t->mark[n] = in;
                 rc = ivec_push(cav, n);
             } else {
@@ -636,6 +688,12 @@ static int insert_vertex(dl_tri *t, int32_t v, int32_t hint)
 
 int dl_tri_probe(dl_tri *t, int m, const double *p, const int32_t *hint)
 {
+    if (t->sph == NULL) {
+        /* without it the probes are only slower */
+        t->sph = calloc((size_t)1 << SPH_BITS, sizeof *t->sph);
+        if (t->sph_epoch == 0)
+            t->sph_epoch = 1;
+    }
     uint32_t guard = stamps(t, 2 * (uint32_t)m);
     t->pcav.n = t->pbnd.n = 0;
     t->pstart[0] = 0;
@@ -643,7 +701,7 @@ int dl_tri_probe(dl_tri *t, int m, const double *p, const int32_t *hint)
     for (int k = 0; k < m; k++) {
         const double *x = p + 3 * k;
         int32_t c = locate(t, x, hint[k]);
-        if (!in_conflict(t, c, x))
+        if (!probe_conflict(t, c, x))
             return DL_EGEOM;
         if (t->mark[c] - guard < t->pnext - guard)
             return 0; /* in or next to an earlier cavity */
@@ -972,6 +1030,7 @@ static int build_ordered(dl_tri *t, const double *xyz, int32_t np,
     if (rc != DL_OK)
         return rc;
     memcpy(t->xyz, xyz, (size_t)np * 3 * sizeof *xyz);
+    points_moved(t);
     t->np = np;
     for (int32_t v = 0; v < np; v++)
         t->vtet[v] = -1;
@@ -1390,7 +1449,7 @@ int dl_tri_insert(dl_tri *t, int32_t v, const double p[3], int32_t hint,
 {
     int rc = log_point(t, v);
     if (rc == DL_OK) {
-        memcpy(t->xyz + 3 * (size_t)v, p, 3 * sizeof(double));
+        set_point(t, v, p);
         rc = insert_vertex(t, v, hint);
     }
     return kernel_error(rc, v, "inserted", err);
@@ -1664,7 +1723,7 @@ int dl_tri_place(dl_tri *t, int32_t v, const double p[3])
 {
     int rc = log_point(t, v);
     if (rc == DL_OK)
-        memcpy(t->xyz + 3 * (size_t)v, p, 3 * sizeof(double));
+        set_point(t, v, p);
     return rc;
 }
 

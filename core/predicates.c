@@ -463,6 +463,67 @@ int dl_insphere(const double *a, const double *b, const double *c,
     return insphere_sign(a, b, c, d, e);
 }
 
+/* ---- insphere against a prepared tet
+ * With a as the origin (b' = b - a, ..., y = x - a) the insphere
+ * determinant is -det4[b' |b'|^2; c' |c'|^2; d' |d'|^2; y |y|^2]
+ * = -(o |y|^2 - y_x M_x + y_y M_y - y_z M_z), o = det[b'; c'; d'] expanded
+ * along z as in orient3d_filter, M_j the 3x3 minor without column j,
+ * expanded along the lift column. Roundings on a monomial's path: o 8,
+ * |y|^2 5 (lift), their product 1, two sums 2; g_j y_j: lift 5, 2x2 minor 4,
+ * product 1, two sums 2, the leaf y_j 1 and the product 1, two sums 2:
+ * n = 16 on both, IS_BOUND, with the permanent taken on the same trees. */
+static double lifted_minor(const double l[3], const double *u,
+                           const double *v, const double *w, int i, int j,
+                           double *perm)
+{
+    double vw = v[i] * w[j], wv = w[i] * v[j];
+    double uw = u[i] * w[j], wu = w[i] * u[j];
+    double uv = u[i] * v[j], vu = v[i] * u[j];
+    *perm = (l[0] * (fabs(vw) + fabs(wv)) + l[1] * (fabs(uw) + fabs(wu)))
+          + l[2] * (fabs(uv) + fabs(vu));
+    return (l[0] * (vw - wv) - l[1] * (uw - wu)) + l[2] * (uv - vu);
+}
+
+void dl_sphere_init(dl_sphere *s, const double *a, const double *b,
+                    const double *c, const double *d)
+{
+    double u[3], v[3], w[3];
+    for (int k = 0; k < 3; k++) {
+        s->a[k] = a[k];
+        u[k] = b[k] - a[k];
+        v[k] = c[k] - a[k];
+        w[k] = d[k] - a[k];
+    }
+    double vw = v[0] * w[1], wv = w[0] * v[1];
+    double uw = u[0] * w[1], wu = w[0] * u[1];
+    double uv = u[0] * v[1], vu = v[0] * u[1];
+    s->o = (u[2] * (vw - wv) - v[2] * (uw - wu)) + w[2] * (uv - vu);
+    s->op = (fabs(u[2]) * (fabs(vw) + fabs(wv)) +
+             fabs(v[2]) * (fabs(uw) + fabs(wu))) +
+            fabs(w[2]) * (fabs(uv) + fabs(vu));
+    double l[3] = {(u[0] * u[0] + u[1] * u[1]) + u[2] * u[2],
+                   (v[0] * v[0] + v[1] * v[1]) + v[2] * v[2],
+                   (w[0] * w[0] + w[1] * w[1]) + w[2] * w[2]};
+    s->g[0] = -lifted_minor(l, u, v, w, 1, 2, &s->gp[0]);
+    s->g[1] = lifted_minor(l, u, v, w, 0, 2, &s->gp[1]);
+    s->g[2] = -lifted_minor(l, u, v, w, 0, 1, &s->gp[2]);
+}
+
+int dl_sphere_side(const dl_sphere *s, const double *x)
+{
+    double y0 = x[0] - s->a[0], y1 = x[1] - s->a[1], y2 = x[2] - s->a[2];
+    double yy = (y0 * y0 + y1 * y1) + y2 * y2;
+    double q = (s->o * yy + s->g[0] * y0) + (s->g[1] * y1 + s->g[2] * y2);
+    double perm = (s->op * yy + s->gp[0] * fabs(y0)) +
+                  (s->gp[1] * fabs(y1) + s->gp[2] * fabs(y2));
+    double bound = IS_BOUND * perm;
+    if (q > bound)
+        return -1;
+    if (-q > bound)
+        return 1;
+    return 0;
+}
+
 /* Symbolic perturbation (Devillers and Teillaud 2011, as in CGAL's
  * Delaunay_triangulation_3::side_of_oriented_sphere with perturb=true):
  * the lifted coordinate of the point of lexicographic rank r (0 = least)

@@ -30,6 +30,26 @@ int dl_insphere(const double *a, const double *b, const double *c,
 int dl_insphere_sos(const double *a, const double *b, const double *c,
                     const double *d, const double *e);
 
+/* A tet's circumsphere set up for many insphere tests against it: a probe
+ * tests the same tets around a hole once per candidate position. With
+ * vertex a as the origin, the insphere determinant of abcd and x is
+ * -(o |y|^2 + g . y), y = x - a: o and g depend on the tet alone, so a test
+ * costs a dozen products instead of the determinant's sixty. */
+typedef struct dl_sphere {
+    double a[3];
+    double o, g[3];   /* o = det[b-a; c-a; d-a], g: the lifted minors */
+    double op, gp[3]; /* the same on absolute values: the error's scale */
+} dl_sphere;
+
+/* Sets up s for tet abcd (any orientation). [fails: none] */
+void dl_sphere_init(dl_sphere *s, const double *a, const double *b,
+                    const double *c, const double *d);
+
+/* dl_insphere(a, b, c, d, x) for the tet of s when the floating-point
+ * filter can tell it (+1 or -1), else 0: then ask dl_insphere or
+ * dl_insphere_sos. [fails: none] */
+int dl_sphere_side(const dl_sphere *s, const double *x);
+
 /* For p coplanar with the non-collinear triangle abc: +1 when p is inside the
  * circumcircle of abc, -1 outside, with ties broken by the same symbolic
  * perturbation as dl_insphere_sos (it decides conflicts of points coplanar

@@ -290,7 +290,7 @@ static void test_probe(int32_t n, int grid, int ntries, int min_exact)
     dl_tri *t = dl_tri_new(&err);
     CHECK(dl_tri_build(t, p, n, 3, 1, &err) == DL_OK, "build: %s", err.msg);
     uint64_t s = 9;
-    int exact = 0, unsure = 0, same = 1, still = 1;
+    int exact = 0, unsure = 0, same = 1, still = 1, kept = 0;
     double h = grid ? 0.3 : 0.3 / cbrt((double)n);
     for (int a = 0; a < ntries; a++) {
         int m = 1 + a % 2;
@@ -338,8 +338,16 @@ static void test_probe(int32_t n, int grid, int ntries, int min_exact)
         free(rd);
         free(pf);
         free(rf);
-        dl_tri_rollback(t);
+        /* every third move is kept, so that later probes meet tets whose
+         * points have moved since the probes' cache saw their slots */
+        if (a % 3 == 2 && rc == DL_OK) {
+            dl_tri_commit(t);
+            kept++;
+        } else {
+            dl_tri_rollback(t);
+        }
     }
+    CHECK(kept > ntries / 6, "probes: %d moves kept of %d", kept, ntries);
     CHECK(still, "probes change nothing (n=%d grid=%d)", (int)n, grid);
     CHECK(same, "exact probes name what the insertion does (n=%d grid=%d, "
           "%d exact)", (int)n, grid, exact);
@@ -534,6 +542,103 @@ static void test_replace(int32_t n, int grid, int nmoves)
     free(p);
 }
 
+/* Does a probe of point k at x name what inserting it there does? (k has
+ * been removed; the transaction's mark is set.) */
+static int probe_matches(dl_tri *t, int32_t k, const double x[3],
+                         int32_t hint)
+{
+    if (dl_tri_probe(t, 1, x, &hint) != 1)
+        return -1;
+    int32_t *pd, *rd, npf, nrf;
+    quad *pf, *rf;
+    int32_t npd = probe_lists(t, 1, &k, &pd, &pf, &npf);
+    int32_t kill0 = dl_tri_nkilled(t), made0 = dl_tri_ncreated(t);
+    int same = -1;
+    if (dl_tri_insert(t, k, x, hint, NULL) == DL_OK) {
+        int32_t nrd = real_lists(t, kill0, made0, &rd, &rf, &nrf);
+        same = npd == nrd && npf == nrf &&
+               memcmp(pd, rd, (size_t)npd * sizeof *pd) == 0 &&
+               memcmp(pf, rf, (size_t)npf * sizeof *pf) == 0;
+        free(rd);
+        free(rf);
+    }
+    free(pd);
+    free(pf);
+    dl_tri_rollback_to_mark(t);
+    return same;
+}
+
+/* The probes keep the circumspheres of the tets they test, by slot. A
+ * point that moves while its tets stay in their slots (dl_tri_place, and
+ * the rollback that puts it back) must not leave the old spheres in use:
+ * probe k's position, move a neighbour j of k a little, probe the same
+ * position again, and both probes must name what the insertion does. */
+static void test_probe_moved(int32_t n, int ntries)
+{
+    double *p = random_points(n, 5 + (uint64_t)n, 0);
+    dl_err err = {0};
+    dl_tri *t = dl_tri_new(&err);
+    CHECK(dl_tri_build(t, p, n, 3, 1, &err) == DL_OK, "build: %s", err.msg);
+    uint64_t s = 17;
+    double h = 0.3 / cbrt((double)n);
+    int told = 0, same = 1, reused = 0;
+    int32_t star[512];
+    for (int a = 0; a < ntries; a++) {
+        int32_t k = (int32_t)(dl_order_rand(&s) % (uint64_t)n), hint;
+        int ns = dl_tri_star(t, k, star, 512);
+        if (ns <= 0)
+            continue;
+        const int32_t *tv = dl_tri_tets(t) + 4 * (size_t)star[a % ns];
+        int32_t j = tv[0] != k ? tv[0] : tv[1];
+        if (j < 0)
+            continue;
+        double x[3], y[3];
+        for (int c = 0; c < 3; c++) {
+            x[c] = p[3 * k + c] + h * (2 * urand(&s) - 1);
+            y[c] = p[3 * j + c] + 0.3 * h * (2 * urand(&s) - 1);
+        }
+        dl_tri_begin(t);
+        if (dl_tri_remove(t, k, &hint, NULL) != DL_OK) {
+            dl_tri_rollback(t);
+            continue;
+        }
+        dl_tri_mark(t);
+        int m0 = probe_matches(t, k, x, hint);
+        int m1 = dl_tri_place(t, j, y) == DL_OK
+                     ? probe_matches(t, k, x, hint) : 0;
+        /* (the rollback to the mark put j back) Slots that a rollback to
+         * the mark frees, with no point moved, go to the next removal's
+         * tets: a second neighbour's hole is probed, then a third's. */
+        int m2 = 1;
+        int32_t j2 = tv[2] != k ? tv[2] : tv[3], j3 = tv[3] != k ? tv[3] : tv[2];
+        if (j2 >= 0 && j3 >= 0 && j2 != j && j3 != j && j2 != j3) {
+            int32_t h2;
+            if (dl_tri_remove(t, j2, &h2, NULL) == DL_OK) {
+                int32_t h1 = hint;
+                dl_tri_probe(t, 1, x, &h1);
+                dl_tri_rollback_to_mark(t);
+                if (dl_tri_remove(t, j3, &h2, NULL) == DL_OK &&
+                    dl_tri_tets(t)[4 * (size_t)hint] != DL_DEAD)
+                    m2 = probe_matches(t, k, x, hint);
+                dl_tri_rollback_to_mark(t);
+                reused += m2 >= 0;
+            }
+        }
+        dl_tri_rollback(t); /* j goes back: the next probes see that too */
+        told += m0 >= 0 && m1 >= 0;
+        same &= m0 != 0 && m1 != 0 && m2 != 0;
+    }
+    CHECK(reused > ntries / 4, "probes after a removal undone: %d of %d",
+          reused, ntries);
+    CHECK(same, "probes after a neighbour moved name what the insertion "
+          "does (n=%d)", (int)n);
+    CHECK(told > ntries / 2, "probes after a move: %d of %d told", told,
+          ntries);
+    CHECK(dl_tri_check(t, 1, &err) == DL_OK, "after probes: %s", err.msg);
+    dl_tri_free(t);
+    free(p);
+}
+
 int main(void)
 {
     test_build(4, 0);
@@ -550,6 +655,7 @@ int main(void)
     test_probe(300, 0, 400, 200);
     test_probe(3000, 0, 600, 450);
     test_probe(216, 1, 300, 100);
+    test_probe_moved(400, 2000);
     test_replace(300, 0, 600);
     test_replace(3000, 0, 900);
     test_replace(216, 1, 400);

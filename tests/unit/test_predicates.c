@@ -525,6 +525,8 @@ static int orient_positive(double (*p)[3])
     return o != 0;
 }
 
+static long sphere_tests, sphere_told; /* dl_sphere_side's decided share */
+
 static void insphere_case(tally *t, double p[5][3], int internal)
 {
     const double *const pp[5] = {p[0], p[1], p[2], p[3], p[4]};
@@ -536,6 +538,21 @@ static void insphere_case(tally *t, double p[5][3], int internal)
     int ss = dl_insphere_sos(p[0], p[1], p[2], p[3], p[4]);
     tally_case(t, q == 0 ? ss != 0 : ss == q, pp, 5,
                "dl_insphere_sos %d, oracle %d:", ss, q);
+    /* the prepared sphere, from two of its vertices as the origin (the
+     * rotation abc -> bca keeps the orientation): a sign it gives must be
+     * the oracle's, and it must give one for most random tets */
+    for (int r = 0; r < 2; r++) {
+        dl_sphere sp;
+        if (r == 0)
+            dl_sphere_init(&sp, p[0], p[1], p[2], p[3]);
+        else
+            dl_sphere_init(&sp, p[1], p[2], p[0], p[3]);
+        int f = dl_sphere_side(&sp, p[4]);
+        tally_case(t, f == 0 || f == q, pp, 5,
+                   "dl_sphere_side %d (origin %d), oracle %d:", f, r, q);
+        sphere_tests++;
+        sphere_told += f != 0;
+    }
     if (internal) {
         int e = dl_pred_insphere_exact(p[0], p[1], p[2], p[3], p[4]);
         int r = dl_pred_insphere_raw(p[0], p[1], p[2], p[3], p[4]);
@@ -550,12 +567,17 @@ static void test_insphere(int scale)
     tally t;
 
     tally_init(&t, "insphere random (+exact, raw)");
+    sphere_tests = sphere_told = 0;
     for (int n = 0; n < 1500 * scale; n++) {
         for (int i = 0; i < 5; i++)
             gen_uniform(p[i], 1.0);
         insphere_case(&t, p, 1);
     }
     tally_end(&t);
+    /* a filter that never decides would pass the cases above */
+    CHECK(sphere_told >= 0.99 * sphere_tests,
+          "dl_sphere_side decided %ld of %ld random cases", sphere_told,
+          sphere_tests);
 
     tally_init(&t, "insphere near sphere (rounded, ulps)");
     for (int n = 0; n < 4000 * scale; n++) {
