@@ -154,6 +154,15 @@ int dl_box_faces(dl_engine *e);
  * tori of the triangles around it. Writes e->cur. [fails: oom] */
 int dl_pass_run(dl_engine *e);
 
+/* The pass's colour classes: col[p] for the n points of e->sp, greedy in
+ * index order over the graph "within two edges" (no two points of a class
+ * share a tet or a neighbour), *ncol classes. stars: the pass's list of
+ * the tets around each point (perturb.c), or NULL to make one.
+ * [fails: oom] */
+typedef struct dl_stars dl_stars;
+int dl_pass_colour(const dl_engine *e, const dl_stars *stars, int32_t *col,
+                   int32_t *ncol);
+
 /* Repair: re-moves vertices of the worst tets, scoring each candidate by the
  * exact Delaunay change it causes; accepts only improvements. Works on e->sp
  * and keeps e->cur in step. [fails: oom|internal] */

@@ -59,6 +59,60 @@ void dl_engine_nn(dl_engine *e)
     }
 }
 
+/* ---------- the tets around each point ---------- */
+
+/* The pass reads the star of every point twice (for the graph and for the
+ * tori) and moves no tet meanwhile, so the stars are listed once, slot by
+ * slot, instead of flooded one by one: the flood was memory bound at 1M
+ * points. tet[start[p] .. start[p + 1]) are the live slots holding vertex
+ * p, ascending, for the n original points. */
+struct dl_stars {
+    int32_t *start;  /* n + 1 */
+    int32_t *tet;
+};
+
+static int stars_build(const dl_engine *e, dl_stars *inc)
+{
+    const dl_tri *t = e->sp.tri;
+    const int32_t *tv = dl_tri_tets(t);
+    int32_t n = e->n, ns = dl_tri_nslots(t);
+    /* counts at start[p + 2], so that after the sums start[p + 1] is
+     * where p's slots begin, and filling moves it to where they end */
+    int32_t *start = calloc((size_t)n + 2, sizeof *start);
+    if (start == NULL)
+        return DL_ENOMEM;
+    for (int32_t k = 0; k < ns; k++)
+        if (tv[4 * (size_t)k] != DL_DEAD)
+            for (int i = 0; i < 4; i++) {
+                int32_t v = tv[4 * (size_t)k + i];
+                if (v >= 0 && v < n)
+                    start[v + 2]++;
+            }
+    for (int32_t p = 0; p < n; p++)
+        start[p + 2] += start[p + 1];
+    int32_t *tet = dl_big_realloc(NULL, (size_t)start[n + 1] * sizeof *tet + 1);
+    if (tet == NULL) {
+        free(start);
+        return DL_ENOMEM;
+    }
+    for (int32_t k = 0; k < ns; k++)
+        if (tv[4 * (size_t)k] != DL_DEAD)
+            for (int i = 0; i < 4; i++) {
+                int32_t v = tv[4 * (size_t)k + i];
+                if (v >= 0 && v < n)
+                    tet[start[v + 1]++] = k;
+            }
+    inc->start = start;
+    inc->tet = tet;
+    return DL_OK;
+}
+
+static const int32_t *star_of(const dl_stars *inc, int32_t p, int *ns)
+{
+    *ns = inc->start[p + 1] - inc->start[p];
+    return inc->tet + inc->start[p];
+}
+
 /* ---------- neighbour graph and colouring ---------- */
 
 typedef struct graph {
@@ -68,6 +122,7 @@ typedef struct graph {
 
 typedef struct graph_ctx {
     const dl_engine *e;
+    const dl_stars *inc;
     graph *g;
     int32_t *tmp;    /* n * SLOT first neighbours */
     int fill;        /* 0: find neighbours, 1: write the overflowing ones */
@@ -99,30 +154,22 @@ static int idset_add(idset *s, int32_t o)
 /* Original-point neighbours of original p (through p's own star, which
  * already reaches every neighbour, copies included), in the order first
  * met. Writes at most cap; returns the count, or -1 when out of memory. */
-static int neighbours(const dl_engine *e, int32_t p, int32_t *out, int cap)
+static int neighbours(const dl_engine *e, const dl_stars *inc, int32_t p,
+                      int32_t *out, int cap)
 {
     enum { SET = 1024 };
-    int32_t buf[MAX_STAR], *star = buf, setbuf[SET];
-    int ns = dl_tri_star(e->sp.tri, p, star, MAX_STAR);
-    if (ns < 0 && ns != -(1 << 30)) {
-        /* rare: a star larger than the stack buffer */
-        star = malloc((size_t)-ns * sizeof *star);
-        if (star == NULL)
-            return -1;
-        ns = dl_tri_star(e->sp.tri, p, star, -ns);
-    }
+    int32_t setbuf[SET];
+    int ns;
+    const int32_t *star = star_of(inc, p, &ns);
     idset seen = {setbuf, 15, 28};
-    while (seen.mask + 1 < 8 * (uint32_t)(ns > 0 ? ns : 0)) {
+    while (seen.mask + 1 < 8 * (uint32_t)ns) {
         seen.mask = 2 * seen.mask + 1;  /* 4 ns values at most */
         seen.shift--;
     }
     if (seen.mask >= SET)
         seen.slot = malloc((seen.mask + 1) * sizeof *seen.slot);
-    if (ns < 0 || seen.slot == NULL) {
-        if (star != buf)
-            free(star);
+    if (seen.slot == NULL)
         return -1;
-    }
     memset(seen.slot, 0xff, (seen.mask + 1) * sizeof *seen.slot);
     const int32_t *tv = dl_tri_tets(e->sp.tri);
     int n = 0;
@@ -137,8 +184,6 @@ static int neighbours(const dl_engine *e, int32_t p, int32_t *out, int cap)
         }
     if (seen.slot != setbuf)
         free(seen.slot);
-    if (star != buf)
-        free(star);
     return n <= cap ? n : -1 - cap; /* more than cap: a failure */
 }
 
@@ -154,7 +199,7 @@ static void graph_task(void *arg, int32_t p)
     int32_t buf[CAP];
     if (c->fill && c->g->start[p + 1] - c->g->start[p] <= SLOT)
         return; /* copied from the slice already */
-    int n = neighbours(c->e, p, buf, CAP);
+    int n = neighbours(c->e, c->inc, p, buf, CAP);
     if (n < 0) {
         __atomic_store_n(&c->failed, 1, __ATOMIC_RELAXED);
         n = 0;
@@ -168,7 +213,7 @@ static void graph_task(void *arg, int32_t p)
     memcpy(c->g->adj + c->g->start[p], buf, (size_t)n * sizeof *buf);
 }
 
-static int build_graph(const dl_engine *e, graph *g)
+static int build_graph(const dl_engine *e, const dl_stars *inc, graph *g)
 {
     g->start = calloc((size_t)e->n + 1, sizeof *g->start);
     int32_t *tmp = dl_big_realloc(NULL, (size_t)e->n * SLOT * sizeof *tmp + 1);
@@ -176,7 +221,7 @@ static int build_graph(const dl_engine *e, graph *g)
         free(tmp);
         return DL_ENOMEM;
     }
-    graph_ctx c = {e, g, tmp, 0, 0};
+    graph_ctx c = {e, inc, g, tmp, 0, 0};
     dl_parallel_for(e->threads, e->n, graph_task, &c);
     for (int32_t i = 0; i < e->n; i++)
         g->start[i + 1] += g->start[i];
@@ -197,26 +242,28 @@ static int build_graph(const dl_engine *e, graph *g)
     return c.failed ? DL_ENOMEM : DL_OK;
 }
 
-/* Greedy colouring in index order of the graph "within two edges". */
+/* Greedy colouring in index order of the graph "within two edges". The
+ * points not coloured yet (index p and up) hold colour MAXC, whose stamp
+ * nobody reads: marking every neighbour without asking which are below p
+ * took the colouring from 1.0 to 0.34 s at 1M points (the test was a
+ * coin-flip branch, 225 times a point). */
 static int colour_points(const dl_engine *e, const graph *g, int32_t *col,
                          int32_t *ncol)
 {
     enum { MAXC = 4096 };
-    uint32_t *used = calloc(MAXC, sizeof *used);
+    uint32_t *used = calloc(MAXC + 1, sizeof *used);
     if (used == NULL)
         return DL_ENOMEM;
+    for (int32_t p = 0; p < e->n; p++)
+        col[p] = MAXC;
     int32_t nc = 0;
     for (int32_t p = 0; p < e->n; p++) {
         uint32_t stamp = (uint32_t)p + 1;
         for (int32_t a = g->start[p]; a < g->start[p + 1]; a++) {
             int32_t q = g->adj[a];
-            if (q < p)
-                used[col[q]] = stamp;
-            for (int32_t b = g->start[q]; b < g->start[q + 1]; b++) {
-                int32_t r = g->adj[b];
-                if (r < p)
-                    used[col[r]] = stamp;
-            }
+            used[col[q]] = stamp;
+            for (int32_t b = g->start[q]; b < g->start[q + 1]; b++)
+                used[col[g->adj[b]]] = stamp;
         }
         int32_t c = 0;
         while (c < MAXC - 1 && used[c] == stamp)
@@ -279,6 +326,7 @@ static double circle_clearance(const circle *k, const double *x)
 
 typedef struct pass_ctx {
     dl_engine *e;
+    const dl_stars *inc;
     const int32_t *col;
     const int32_t *members;
     int32_t colour;
@@ -319,14 +367,13 @@ static int gather_tori(const pass_ctx *c, int32_t p, double reach,
     const dl_tri *t = c->e->sp.tri;
     const int32_t *tv = dl_tri_tets(t), *nb = dl_tri_nbrs(t);
     const double *pp = dl_engine_home(c->e, p);
-    int32_t star[MAX_STAR];
-    int ns = dl_tri_star(t, p, star, MAX_STAR), n = 0;
-    if (ns < 0) /* too large: the first MAX_STAR tets are enough to aim */
-        ns = ns == -(1 << 30) ? 0 : MAX_STAR;
-    /* The tets across the link lie outside the star that dl_tri_star has
-     * just brought into the cache, and reading their apexes one by one
-     * stalled on memory (58% of this function's time at 1M points):
-     * request them all first, so that the misses overlap. */
+    int ns, n = 0;
+    const int32_t *star = star_of(c->inc, p, &ns);
+    if (ns > MAX_STAR) /* the first MAX_STAR tets are enough to aim */
+        ns = MAX_STAR;
+    /* The tets across the link are not the star's, and reading their
+     * apexes one by one stalled on memory (58% of this function's time at
+     * 1M points): request them all first, so that the misses overlap. */
     int8_t at[MAX_STAR]; /* p's place in each star tet */
     for (int k = 0; k < ns; k++) {
         const int32_t *v = tv + 4 * (size_t)star[k];
@@ -386,15 +433,32 @@ static void place_point(void *arg, int32_t k)
     memcpy(e->cur + 3 * (size_t)p, bx, sizeof bx);
 }
 
+int dl_pass_colour(const dl_engine *e, const dl_stars *inc, int32_t *col,
+                   int32_t *ncol)
+{
+    dl_stars own = {NULL, NULL};
+    if (inc == NULL && stars_build(e, &own) != DL_OK)
+        return DL_ENOMEM;
+    graph g = {NULL, NULL};
+    int rc = build_graph(e, inc != NULL ? inc : &own, &g);
+    if (rc == DL_OK)
+        rc = colour_points(e, &g, col, ncol);
+    free(g.start);
+    free(g.adj);
+    free(own.start);
+    free(own.tet);
+    return rc;
+}
+
 int dl_pass_run(dl_engine *e)
 {
-    graph g = {NULL, NULL};
+    dl_stars inc = {NULL, NULL};
     int32_t *col = malloc((size_t)e->n * sizeof *col);
     int32_t *members = malloc((size_t)e->n * sizeof *members);
     int32_t ncol = 0, *cstart = NULL;
     int rc = DL_ENOMEM;
-    if (col == NULL || members == NULL || build_graph(e, &g) != DL_OK ||
-        colour_points(e, &g, col, &ncol) != DL_OK)
+    if (col == NULL || members == NULL || stars_build(e, &inc) != DL_OK ||
+        dl_pass_colour(e, &inc, col, &ncol) != DL_OK)
         goto done;
     cstart = calloc((size_t)ncol + 1, sizeof *cstart);
     if (cstart == NULL)
@@ -408,7 +472,7 @@ int dl_pass_run(dl_engine *e)
     /* the fill shifted every start by one class: shift back */
     memmove(cstart + 1, cstart, (size_t)ncol * sizeof *cstart);
     cstart[0] = 0;
-    pass_ctx c = {e, col, NULL, 0, {{0}}};
+    pass_ctx c = {e, &inc, col, NULL, 0, {{0}}};
     dl_candidates(c.cand);
     for (int32_t k = 0; k < ncol; k++) {
         c.members = members + cstart[k];
@@ -424,8 +488,8 @@ int dl_pass_run(dl_engine *e)
     }
     rc = DL_OK;
 done:
-    free(g.start);
-    free(g.adj);
+    free(inc.start);
+    free(inc.tet);
     free(col);
     free(members);
     free(cstart);

@@ -1,0 +1,141 @@
+/* test_pass.c: the pass's colour classes. The pass places a class's points
+ * in parallel, and its result may not depend on the thread count: that
+ * holds only if no two points of a class share a tet or a neighbour. The
+ * oracle is the greedy colouring in index order of that graph, built here
+ * from the tets' edges (not from stars), for bounded and periodic sets. */
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "engine_internal.h"
+#include "testhelp.h"
+
+static uint64_t rng = 0x9e3779b97f4a7c15ull;
+
+static double urand(void)
+{
+    rng ^= rng << 13;
+    rng ^= rng >> 7;
+    rng ^= rng << 17;
+    return (double)(rng >> 11) * 0x1p-53;
+}
+
+/* Point-to-point adjacency of the original points, from the edges of the
+ * live finite tets with an end at an original vertex (periodic: the tets
+ * among copies only at the layer's outer rim are no tets of the torus):
+ * adj[p * cap ..] holds deg[p] neighbours. */
+static int edges_of(const dl_space *s, int32_t n, int cap, int32_t *adj,
+                    int32_t *deg)
+{
+    const int32_t *tv = dl_tri_tets(s->tri);
+    memset(deg, 0, (size_t)n * sizeof *deg);
+    for (int32_t t = 0; t < dl_tri_nslots(s->tri); t++) {
+        const int32_t *v = tv + 4 * (size_t)t;
+        if (v[0] == DL_DEAD)
+            continue;
+        for (int a = 0; a < 4; a++)
+            for (int b = 0; b < 4; b++) {
+                if (a == b || v[a] < 0 || v[b] < 0 ||
+                    (v[a] >= n && v[b] >= n))
+                    continue;
+                int32_t p = s->orig[v[a]], q = s->orig[v[b]], k;
+                if (p == q)
+                    continue;
+                for (k = 0; k < deg[p] && adj[p * cap + k] != q; k++)
+                    ;
+                if (k == deg[p]) {
+                    if (deg[p] == cap)
+                        return 0;
+                    adj[p * cap + deg[p]++] = q;
+                }
+            }
+    }
+    return 1;
+}
+
+static void check_colours(const char *name, const double *xyz, int32_t n,
+                          int periodic)
+{
+    enum { CAP = 96 };
+    dl_options opt;
+    memset(&opt, 0, sizeof opt);
+    dl_engine e;
+    memset(&e, 0, sizeof e);
+    dl_err err = {0};
+    const double box[3] = {1, 1, 1};
+    e.opt = &opt;
+    e.n = n;
+    e.threads = 2;
+    int rc = dl_space_build(&e.sp, xyz, n, periodic, box, 1, 2, &err);
+    CHECK(rc == DL_OK, "%s: build: %s", name, err.msg);
+    if (rc != DL_OK)
+        return;
+    int32_t *col = malloc((size_t)n * sizeof *col);
+    int32_t *want = malloc((size_t)n * sizeof *want);
+    int32_t *adj = malloc((size_t)n * CAP * sizeof *adj);
+    int32_t *deg = malloc((size_t)n * sizeof *deg);
+    int32_t ncol = 0;
+    CHECK(dl_pass_colour(&e, NULL, col, &ncol) == DL_OK, "%s: colour", name);
+    CHECK(edges_of(&e.sp, n, CAP, adj, deg), "%s: degree over %d", name, CAP);
+    /* greedy in index order, colours marked by the lower neighbours within
+     * two edges */
+    int32_t nwant = 0, clash = 0, wrong = 0;
+    uint8_t used[4096];
+    for (int32_t p = 0; p < n; p++) {
+        memset(used, 0, sizeof used);
+        for (int32_t a = 0; a < deg[p]; a++) {
+            int32_t q = adj[p * CAP + a];
+            if (q < p)
+                used[want[q]] = 1;
+            for (int32_t b = 0; b < deg[q]; b++) {
+                int32_t r = adj[q * CAP + b];
+                if (r < p)
+                    used[want[r]] = 1;
+                if (r != p && col[r] == col[p])
+                    clash++;
+            }
+            if (col[q] == col[p])
+                clash++;
+        }
+        int32_t c = 0;
+        while (used[c])
+            c++;
+        want[p] = c;
+        if (c + 1 > nwant)
+            nwant = c + 1;
+        wrong += col[p] != c;
+    }
+    CHECK(clash == 0, "%s: %d pairs within two edges share a class", name,
+          (int)clash);
+    CHECK(wrong == 0 && ncol == nwant, "%s: %d points off the greedy "
+          "colouring; %d classes, the greedy one has %d", name, (int)wrong,
+          (int)ncol, (int)nwant);
+    printf("  %-28s %6d points, %3d classes\n", name, (int)n, (int)ncol);
+    free(col);
+    free(want);
+    free(adj);
+    free(deg);
+    dl_space_free(&e.sp);
+}
+
+int main(void)
+{
+    int32_t n = test_fast() ? 2000 : 6000;
+    double *xyz = malloc((size_t)n * 3 * sizeof *xyz);
+    for (int32_t i = 0; i < 3 * n; i++)
+        xyz[i] = urand();
+    check_colours("uniform cube", xyz, n, 0);
+    check_colours("uniform periodic", xyz, n, 1);
+    /* a jittered grid: many near-cospherical neighbourhoods */
+    int32_t m = 16, k = 0;
+    for (int32_t a = 0; a < m; a++)
+        for (int32_t b = 0; b < m; b++)
+            for (int32_t c = 0; c < m; c++, k++) {
+                xyz[3 * k] = (a + 0.5 + 0.3 * (urand() - 0.5)) / m;
+                xyz[3 * k + 1] = (b + 0.5 + 0.3 * (urand() - 0.5)) / m;
+                xyz[3 * k + 2] = (c + 0.5 + 0.3 * (urand() - 0.5)) / m;
+            }
+    check_colours("jittered periodic", xyz, k, 1);
+    free(xyz);
+    TEST_REPORT("test_pass");
+}
