@@ -32,14 +32,13 @@ void dl_engine_vertex_pos(const dl_engine *e, const double *pos, int32_t v,
         out[j] = pos[3 * (size_t)o + j] + s->off[3 * (size_t)v + j] * s->box[j];
 }
 
-void dl_engine_nn(dl_engine *e)
+/* N(p) over the slots [lo, hi) into nn (n entries, INFINITY at first). */
+static void nn_scan(const dl_engine *e, int32_t lo, int32_t hi, double *nn)
 {
     const dl_tri *t = e->sp.tri;
     const int32_t *tv = dl_tri_tets(t);
     const double *x = dl_tri_xyz(t);
-    for (int32_t i = 0; i < e->n; i++)
-        e->nn[i] = INFINITY;
-    for (int32_t s = 0; s < dl_tri_nslots(t); s++) {
+    for (int32_t s = lo; s < hi; s++) {
         const int32_t *v = tv + 4 * (size_t)s;
         if (v[0] == DL_DEAD)
             continue;
@@ -53,10 +52,45 @@ void dl_engine_nn(dl_engine *e)
                                 (p[1] - q[1]) * (p[1] - q[1]) +
                                 (p[2] - q[2]) * (p[2] - q[2]));
                 int32_t i = e->sp.orig[v[a]], j = e->sp.orig[v[b]];
-                if (d < e->nn[i]) e->nn[i] = d;
-                if (d < e->nn[j]) e->nn[j] = d;
+                if (d < nn[i]) nn[i] = d;
+                if (d < nn[j]) nn[j] = d;
             }
     }
+}
+
+typedef struct nn_job {
+    const dl_engine *e;
+    double *part[2]; /* the engine's nn, and the second thread's */
+} nn_job;
+
+static void nn_task(void *arg, int32_t k)
+{
+    nn_job *j = arg;
+    int32_t ns = dl_tri_nslots(j->e->sp.tri), mid = ns / 2;
+    nn_scan(j->e, k ? mid : 0, k ? ns : mid, j->part[k]);
+}
+
+void dl_engine_nn(dl_engine *e)
+{
+    for (int32_t i = 0; i < e->n; i++)
+        e->nn[i] = INFINITY;
+    /* two halves of the slots, each with its own minima: a min is the same
+     * whatever order it is taken in */
+    nn_job j = {e, {e->nn, NULL}};
+    if (e->threads >= 2)
+        j.part[1] = malloc((size_t)e->n * sizeof *j.part[1]);
+    if (j.part[1] == NULL) {
+        nn_scan(e, 0, dl_tri_nslots(e->sp.tri), e->nn);
+        return;
+    }
+    for (int32_t i = 0; i < e->n; i++)
+        j.part[1][i] = INFINITY;
+    if (dl_parallel_each(2, nn_task, &j) != DL_OK)
+        nn_scan(e, 0, dl_tri_nslots(e->sp.tri), e->nn); /* not reached */
+    for (int32_t i = 0; i < e->n; i++)
+        if (j.part[1][i] < e->nn[i])
+            e->nn[i] = j.part[1][i];
+    free(j.part[1]);
 }
 
 /* ---------- the tets around each point ---------- */
@@ -71,40 +105,76 @@ struct dl_stars {
     int32_t *tet;
 };
 
+/* Half k of the slots: counts the slots of each point into at[k], or with
+ * fill writes them where at[k] says and moves it on. */
+typedef struct stars_job {
+    const dl_engine *e;
+    int32_t *at[2];
+    int32_t *tet;
+    int fill;
+} stars_job;
+
+static void stars_task(void *arg, int32_t k)
+{
+    stars_job *j = arg;
+    const int32_t *tv = dl_tri_tets(j->e->sp.tri);
+    int32_t n = j->e->n, ns = dl_tri_nslots(j->e->sp.tri), mid = ns / 2;
+    int32_t *at = j->at[k];
+    for (int32_t s = k ? mid : 0; s < (k ? ns : mid); s++)
+        if (tv[4 * (size_t)s] != DL_DEAD)
+            for (int i = 0; i < 4; i++) {
+                int32_t v = tv[4 * (size_t)s + i];
+                if (v < 0 || v >= n)
+                    continue;
+                if (j->fill)
+                    j->tet[at[v]++] = s;
+                else
+                    at[v]++;
+            }
+}
+
+static void stars_run(stars_job *j)
+{
+    if (j->e->threads >= 2 && dl_parallel_each(2, stars_task, j) == DL_OK)
+        return;
+    stars_task(j, 0);
+    stars_task(j, 1);
+}
+
+/* The two halves of the slots are counted and filled in parallel, the
+ * first half's slots of each point before the second's: ascending, as one
+ * scan would list them. */
 static int stars_build(const dl_engine *e, dl_stars *inc)
 {
-    const dl_tri *t = e->sp.tri;
-    const int32_t *tv = dl_tri_tets(t);
-    int32_t n = e->n, ns = dl_tri_nslots(t);
-    /* counts at start[p + 2], so that after the sums start[p + 1] is
-     * where p's slots begin, and filling moves it to where they end */
-    int32_t *start = calloc((size_t)n + 2, sizeof *start);
-    if (start == NULL)
-        return DL_ENOMEM;
-    for (int32_t k = 0; k < ns; k++)
-        if (tv[4 * (size_t)k] != DL_DEAD)
-            for (int i = 0; i < 4; i++) {
-                int32_t v = tv[4 * (size_t)k + i];
-                if (v >= 0 && v < n)
-                    start[v + 2]++;
-            }
-    for (int32_t p = 0; p < n; p++)
-        start[p + 2] += start[p + 1];
-    int32_t *tet = dl_big_realloc(NULL, (size_t)start[n + 1] * sizeof *tet + 1);
-    if (tet == NULL) {
-        free(start);
-        return DL_ENOMEM;
+    int32_t n = e->n;
+    stars_job j = {e, {calloc((size_t)n + 1, sizeof(int32_t)),
+                       calloc((size_t)n + 1, sizeof(int32_t))}, NULL, 0};
+    int32_t *start = malloc(((size_t)n + 1) * sizeof *start);
+    int rc = DL_ENOMEM;
+    if (j.at[0] == NULL || j.at[1] == NULL || start == NULL)
+        goto done;
+    stars_run(&j);
+    start[0] = 0;
+    for (int32_t p = 0; p < n; p++) {
+        int32_t a = j.at[0][p], b = j.at[1][p];
+        j.at[0][p] = start[p];
+        j.at[1][p] = start[p] + a;
+        start[p + 1] = start[p] + a + b;
     }
-    for (int32_t k = 0; k < ns; k++)
-        if (tv[4 * (size_t)k] != DL_DEAD)
-            for (int i = 0; i < 4; i++) {
-                int32_t v = tv[4 * (size_t)k + i];
-                if (v >= 0 && v < n)
-                    tet[start[v + 1]++] = k;
-            }
+    j.tet = dl_big_realloc(NULL, (size_t)start[n] * sizeof *j.tet + 1);
+    if (j.tet == NULL)
+        goto done;
+    j.fill = 1;
+    stars_run(&j);
     inc->start = start;
-    inc->tet = tet;
-    return DL_OK;
+    inc->tet = j.tet;
+    start = NULL;
+    rc = DL_OK;
+done:
+    free(j.at[0]);
+    free(j.at[1]);
+    free(start);
+    return rc;
 }
 
 static const int32_t *star_of(const dl_stars *inc, int32_t p, int *ns)
