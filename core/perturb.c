@@ -85,8 +85,7 @@ void dl_engine_nn(dl_engine *e)
     }
     for (int32_t i = 0; i < e->n; i++)
         j.part[1][i] = INFINITY;
-    if (dl_parallel_each(2, nn_task, &j) != DL_OK)
-        nn_scan(e, 0, dl_tri_nslots(e->sp.tri), e->nn); /* not reached */
+    (void)dl_parallel_each(2, nn_task, &j); /* fails only past 64 */
     for (int32_t i = 0; i < e->n; i++)
         if (j.part[1][i] < e->nn[i])
             e->nn[i] = j.part[1][i];
@@ -144,7 +143,7 @@ static void stars_run(stars_job *j)
 /* The two halves of the slots are counted and filled in parallel, the
  * first half's slots of each point before the second's: ascending, as one
  * scan would list them. */
-static int stars_build(const dl_engine *e, dl_stars *inc)
+static int stars_build(const dl_engine *e, dl_stars *st)
 {
     int32_t n = e->n;
     stars_job j = {e, {calloc((size_t)n + 1, sizeof(int32_t)),
@@ -166,8 +165,8 @@ static int stars_build(const dl_engine *e, dl_stars *inc)
         goto done;
     j.fill = 1;
     stars_run(&j);
-    inc->start = start;
-    inc->tet = j.tet;
+    st->start = start;
+    st->tet = j.tet;
     start = NULL;
     rc = DL_OK;
 done:
@@ -177,10 +176,10 @@ done:
     return rc;
 }
 
-static const int32_t *star_of(const dl_stars *inc, int32_t p, int *ns)
+static const int32_t *star_of(const dl_stars *st, int32_t p, int *ns)
 {
-    *ns = inc->start[p + 1] - inc->start[p];
-    return inc->tet + inc->start[p];
+    *ns = st->start[p + 1] - st->start[p];
+    return st->tet + st->start[p];
 }
 
 /* ---------- neighbour graph and colouring ---------- */
@@ -192,7 +191,7 @@ typedef struct graph {
 
 typedef struct graph_ctx {
     const dl_engine *e;
-    const dl_stars *inc;
+    const dl_stars *st;
     graph *g;
     int32_t *tmp;    /* n * SLOT first neighbours */
     int fill;        /* 0: find neighbours, 1: write the overflowing ones */
@@ -224,13 +223,13 @@ static int idset_add(idset *s, int32_t o)
 /* Original-point neighbours of original p (through p's own star, which
  * already reaches every neighbour, copies included), in the order first
  * met. Writes at most cap; returns the count, or -1 when out of memory. */
-static int neighbours(const dl_engine *e, const dl_stars *inc, int32_t p,
+static int neighbours(const dl_engine *e, const dl_stars *st, int32_t p,
                       int32_t *out, int cap)
 {
     enum { SET = 1024 };
     int32_t setbuf[SET];
     int ns;
-    const int32_t *star = star_of(inc, p, &ns);
+    const int32_t *star = star_of(st, p, &ns);
     idset seen = {setbuf, 15, 28};
     while (seen.mask + 1 < 8 * (uint32_t)ns) {
         seen.mask = 2 * seen.mask + 1;  /* 4 ns values at most */
@@ -269,7 +268,7 @@ static void graph_task(void *arg, int32_t p)
     int32_t buf[CAP];
     if (c->fill && c->g->start[p + 1] - c->g->start[p] <= SLOT)
         return; /* copied from the slice already */
-    int n = neighbours(c->e, c->inc, p, buf, CAP);
+    int n = neighbours(c->e, c->st, p, buf, CAP);
     if (n < 0) {
         __atomic_store_n(&c->failed, 1, __ATOMIC_RELAXED);
         n = 0;
@@ -283,7 +282,7 @@ static void graph_task(void *arg, int32_t p)
     memcpy(c->g->adj + c->g->start[p], buf, (size_t)n * sizeof *buf);
 }
 
-static int build_graph(const dl_engine *e, const dl_stars *inc, graph *g)
+static int build_graph(const dl_engine *e, const dl_stars *st, graph *g)
 {
     g->start = calloc((size_t)e->n + 1, sizeof *g->start);
     int32_t *tmp = dl_big_realloc(NULL, (size_t)e->n * SLOT * sizeof *tmp + 1);
@@ -291,7 +290,7 @@ static int build_graph(const dl_engine *e, const dl_stars *inc, graph *g)
         free(tmp);
         return DL_ENOMEM;
     }
-    graph_ctx c = {e, inc, g, tmp, 0, 0};
+    graph_ctx c = {e, st, g, tmp, 0, 0};
     dl_parallel_for(e->threads, e->n, graph_task, &c);
     for (int32_t i = 0; i < e->n; i++)
         g->start[i + 1] += g->start[i];
@@ -396,7 +395,7 @@ static double circle_clearance(const circle *k, const double *x)
 
 typedef struct pass_ctx {
     dl_engine *e;
-    const dl_stars *inc;
+    const dl_stars *st;
     const int32_t *col;
     const int32_t *members;
     int32_t colour;
@@ -438,7 +437,7 @@ static int gather_tori(const pass_ctx *c, int32_t p, double reach,
     const int32_t *tv = dl_tri_tets(t), *nb = dl_tri_nbrs(t);
     const double *pp = dl_engine_home(c->e, p);
     int ns, n = 0;
-    const int32_t *star = star_of(c->inc, p, &ns);
+    const int32_t *star = star_of(c->st, p, &ns);
     if (ns > MAX_STAR) /* the first MAX_STAR tets are enough to aim */
         ns = MAX_STAR;
     /* The tets across the link are not the star's, and reading their
@@ -503,14 +502,14 @@ static void place_point(void *arg, int32_t k)
     memcpy(e->cur + 3 * (size_t)p, bx, sizeof bx);
 }
 
-int dl_pass_colour(const dl_engine *e, const dl_stars *inc, int32_t *col,
+int dl_pass_colour(const dl_engine *e, const dl_stars *st, int32_t *col,
                    int32_t *ncol)
 {
     dl_stars own = {NULL, NULL};
-    if (inc == NULL && stars_build(e, &own) != DL_OK)
+    if (st == NULL && stars_build(e, &own) != DL_OK)
         return DL_ENOMEM;
     graph g = {NULL, NULL};
-    int rc = build_graph(e, inc != NULL ? inc : &own, &g);
+    int rc = build_graph(e, st != NULL ? st : &own, &g);
     if (rc == DL_OK)
         rc = colour_points(e, &g, col, ncol);
     free(g.start);
@@ -522,13 +521,13 @@ int dl_pass_colour(const dl_engine *e, const dl_stars *inc, int32_t *col,
 
 int dl_pass_run(dl_engine *e)
 {
-    dl_stars inc = {NULL, NULL};
+    dl_stars st = {NULL, NULL};
     int32_t *col = malloc((size_t)e->n * sizeof *col);
     int32_t *members = malloc((size_t)e->n * sizeof *members);
     int32_t ncol = 0, *cstart = NULL;
     int rc = DL_ENOMEM;
-    if (col == NULL || members == NULL || stars_build(e, &inc) != DL_OK ||
-        dl_pass_colour(e, &inc, col, &ncol) != DL_OK)
+    if (col == NULL || members == NULL || stars_build(e, &st) != DL_OK ||
+        dl_pass_colour(e, &st, col, &ncol) != DL_OK)
         goto done;
     cstart = calloc((size_t)ncol + 1, sizeof *cstart);
     if (cstart == NULL)
@@ -542,7 +541,7 @@ int dl_pass_run(dl_engine *e)
     /* the fill shifted every start by one class: shift back */
     memmove(cstart + 1, cstart, (size_t)ncol * sizeof *cstart);
     cstart[0] = 0;
-    pass_ctx c = {e, &inc, col, NULL, 0, {{0}}};
+    pass_ctx c = {e, &st, col, NULL, 0, {{0}}};
     dl_candidates(c.cand);
     for (int32_t k = 0; k < ncol; k++) {
         c.members = members + cstart[k];
@@ -558,8 +557,8 @@ int dl_pass_run(dl_engine *e)
     }
     rc = DL_OK;
 done:
-    free(inc.start);
-    free(inc.tet);
+    free(st.start);
+    free(st.tet);
     free(col);
     free(members);
     free(cstart);
