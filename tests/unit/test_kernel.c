@@ -572,7 +572,9 @@ static int probe_matches(dl_tri *t, int32_t k, const double x[3],
  * point that moves while its tets stay in their slots (dl_tri_place, and
  * the rollback that puts it back) must not leave the old spheres in use:
  * probe k's position, move a neighbour j of k a little, probe the same
- * position again, and both probes must name what the insertion does. */
+ * position again, and both probes must name what the insertion does. Nor
+ * may a slot that a rollback freed, taken by another tet with no point
+ * moved: probe one neighbour's hole, undo it, probe another's. */
 static void test_probe_moved(int32_t n, int ntries)
 {
     double *p = random_points(n, 5 + (uint64_t)n, 0);
@@ -588,7 +590,8 @@ static void test_probe_moved(int32_t n, int ntries)
         int ns = dl_tri_star(t, k, star, 512);
         if (ns <= 0)
             continue;
-        const int32_t *tv = dl_tri_tets(t) + 4 * (size_t)star[a % ns];
+        int32_t tv[4]; /* a tet of k's star (the arrays may move later) */
+        memcpy(tv, dl_tri_tets(t) + 4 * (size_t)star[a % ns], sizeof tv);
         int32_t j = tv[0] != k ? tv[0] : tv[1];
         if (j < 0)
             continue;
@@ -615,7 +618,8 @@ static void test_probe_moved(int32_t n, int ntries)
             int32_t h2;
             if (dl_tri_remove(t, j2, &h2, NULL) == DL_OK) {
                 int32_t h1 = hint;
-                dl_tri_probe(t, 1, x, &h1);
+                if (dl_tri_tets(t)[4 * (size_t)hint] != DL_DEAD)
+                    dl_tri_probe(t, 1, x, &h1);
                 dl_tri_rollback_to_mark(t);
                 if (dl_tri_remove(t, j3, &h2, NULL) == DL_OK &&
                     dl_tri_tets(t)[4 * (size_t)hint] != DL_DEAD)
