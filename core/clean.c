@@ -225,7 +225,7 @@ static int export_mesh(const dl_space *sp, const uint8_t *skip, int threads,
                        int sort, dl_quality *q, dl_mesh *out, dl_err *err)
 {
     int rc = dl_space_export(sp, skip, out, err);
-    if (rc == DL_OK && sort && (rc = dl_mesh_sort(out)) != DL_OK) {
+    if (rc == DL_OK && sort && (rc = dl_mesh_sort(out, threads)) != DL_OK) {
         rc = dl_err_set(err, rc, "out of memory sorting %d tets",
                         (int)out->nt);
         dl_mesh_free(out);

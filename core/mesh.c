@@ -7,6 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "parallel.h"
+
 void dl_mesh_free(dl_mesh *m)
 {
     if (m == NULL)
@@ -181,62 +183,129 @@ static void sort_run(tetrec *r, int32_t n)
     }
 }
 
-/* Counting sort on the least vertex, then each run sorted alone: linear
- * time, where one qsort was 40% of the output phase. The order is the
- * same (cmp_tetrec is total; equal records are equal bytes). Fails over to
- * one qsort when an index is out of range, which counting cannot hold.
- * start: np + 1 counters. */
-static void sort_records(const dl_mesh *m, tetrec *r, int32_t *start)
+/* The least vertex of tet t, or -1 when an index is out of range (then
+ * counting cannot hold it). */
+static int32_t least_vertex(const dl_mesh *m, int32_t t)
 {
-    int ranged = 1;
-    for (int32_t t = 0; t < m->nt && ranged; t++) {
-        const int32_t *v = m->tet + 4 * (size_t)t;
-        int32_t lo = v[0];
-        for (int k = 1; k < 4; k++)
-            lo = v[k] < lo ? v[k] : lo;
-        ranged = lo >= 0 && lo < m->np;
-        if (ranged)
-            start[lo + 1]++;
-    }
-    if (!ranged) {
-        for (int32_t t = 0; t < m->nt; t++)
-            canonical_rec(m, t, &r[t]);
-        qsort(r, (size_t)m->nt, sizeof *r, cmp_tetrec);
-        return;
-    }
-    for (int32_t i = 0; i < m->np; i++)
-        start[i + 1] += start[i];
-    for (int32_t t = 0; t < m->nt; t++) {
-        tetrec x;
-        canonical_rec(m, t, &x);
-        r[start[x.v[0]]++] = x; /* v[0]: the least index */
-    }
-    /* the fill moved each start to the next: runs end there */
-    for (int32_t i = 0, from = 0; i < m->np; i++) {
-        sort_run(r + from, start[i] - from);
-        from = start[i];
+    const int32_t *v = m->tet + 4 * (size_t)t;
+    int32_t lo = v[0];
+    for (int k = 1; k < 4; k++)
+        lo = v[k] < lo ? v[k] : lo;
+    return lo >= 0 && lo < m->np ? lo : -1;
+}
+
+/* Counting sort on the least vertex, then each run sorted alone: linear
+ * time, where one qsort was 40% of the output phase. The tets are cut in
+ * two halves, counted and placed on two threads, the first half's before
+ * the second's in each run, and the runs sorted in parallel: the order
+ * does not depend on that (cmp_tetrec is total; equal records are equal
+ * bytes). */
+typedef struct sort_job {
+    dl_mesh *m;
+    tetrec *r;
+    int32_t *at[2];  /* per half and vertex: its count, then its next place */
+    int32_t *start;  /* np + 1: where each run begins */
+    int stage;       /* 0 count, 1 place, 2 sort runs, 3 write back */
+    int bad;         /* a half met an index out of range (set by both) */
+} sort_job;
+
+static void sort_half(sort_job *j, int32_t k)
+{
+    dl_mesh *m = j->m;
+    int32_t mid = m->nt / 2, lo = k ? mid : 0, hi = k ? m->nt : mid;
+    int32_t *at = j->at[k];
+    for (int32_t t = lo; t < hi; t++) {
+        if (j->stage == 0) {
+            int32_t v = least_vertex(m, t);
+            if (v < 0) {
+                __atomic_store_n(&j->bad, 1, __ATOMIC_RELAXED);
+                return;
+            }
+            at[v]++;
+        } else {
+            tetrec x;
+            canonical_rec(m, t, &x);
+            j->r[at[x.v[0]]++] = x; /* v[0]: the least index */
+        }
     }
 }
 
-int dl_mesh_sort(dl_mesh *m)
+static void sort_chunk(void *arg, int32_t c)
+{
+    sort_job *j = arg;
+    dl_mesh *m = j->m;
+    if (j->stage == 2) {
+        int32_t hi = dl_chunk_end(m->np, c);
+        for (int32_t i = c * DL_CHUNK; i < hi; i++)
+            sort_run(j->r + j->start[i], j->start[i + 1] - j->start[i]);
+        return;
+    }
+    int32_t hi = dl_chunk_end(m->nt, c);
+    for (int32_t t = c * DL_CHUNK; t < hi; t++) {
+        memcpy(m->tet + 4 * (size_t)t, j->r[t].v, sizeof j->r[t].v);
+        if (m->offset != NULL)
+            memcpy(m->offset + 12 * (size_t)t, j->r[t].off,
+                   sizeof j->r[t].off);
+    }
+}
+
+static void sort_halves(void *arg, int32_t k)
+{
+    sort_half(arg, k);
+}
+
+static void sort_stage(sort_job *j, int threads, int stage)
+{
+    j->stage = stage;
+    if (stage >= 2) {
+        int32_t n = stage == 2 ? j->m->np : j->m->nt;
+        if (threads < 2 ||
+            dl_parallel_for(threads, dl_chunks(n), sort_chunk, j) != DL_OK)
+            for (int32_t c = 0; c < dl_chunks(n); c++)
+                sort_chunk(j, c);
+        return;
+    }
+    if (threads < 2 || dl_parallel_each(2, sort_halves, j) != DL_OK) {
+        sort_half(j, 0);
+        sort_half(j, 1);
+    }
+}
+
+int dl_mesh_sort(dl_mesh *m, int threads)
 {
     if (m->nt == 0)
         return DL_OK;
-    tetrec *r = malloc((size_t)m->nt * sizeof *r);
-    int32_t *start = calloc((size_t)(m->np > 0 ? m->np : 0) + 1,
-                            sizeof *start);
-    if (r == NULL || start == NULL) {
-        free(r);
-        free(start);
-        return DL_ENOMEM;
+    int32_t np = m->np > 0 ? m->np : 0;
+    sort_job j = {m, malloc((size_t)m->nt * sizeof *j.r),
+                  {calloc((size_t)np + 1, sizeof(int32_t)),
+                   calloc((size_t)np + 1, sizeof(int32_t))},
+                  malloc(((size_t)np + 1) * sizeof(int32_t)), 0, 0};
+    int rc = DL_ENOMEM;
+    if (j.r == NULL || j.at[0] == NULL || j.at[1] == NULL || j.start == NULL)
+        goto done;
+    sort_stage(&j, threads, 0);
+    if (j.bad) {
+        /* one qsort over everything, in the canonical rotations */
+        for (int32_t t = 0; t < m->nt; t++)
+            canonical_rec(m, t, &j.r[t]);
+        qsort(j.r, (size_t)m->nt, sizeof *j.r, cmp_tetrec);
+    } else {
+        j.start[0] = 0;
+        for (int32_t i = 0; i < np; i++) {
+            int32_t a = j.at[0][i], b = j.at[1][i];
+            j.at[0][i] = j.start[i];
+            j.at[1][i] = j.start[i] + a;
+            j.start[i + 1] = j.start[i] + a + b;
+        }
+        sort_stage(&j, threads, 1);
+        sort_stage(&j, threads, 2);
     }
-    sort_records(m, r, start);
-    for (int32_t t = 0; t < m->nt; t++) {
-        memcpy(m->tet + 4 * (size_t)t, r[t].v, sizeof r[t].v);
-        if (m->offset != NULL)
-            memcpy(m->offset + 12 * (size_t)t, r[t].off, sizeof r[t].off);
-    }
-    free(r);
-    free(start);
-    return DL_OK;
+    sort_stage(&j, threads, 3);
+    rc = DL_OK;
+done:
+    free(j.r);
+    free(j.at[0]);
+    free(j.at[1]);
+    free(j.start);
+    return rc;
 }

@@ -39,7 +39,8 @@ int dl_mesh_validate(const dl_mesh *m, dl_err *err);
 
 /* Puts every tet in a canonical rotation (an even permutation, so the
  * orientation stays) and the tets in ascending order of their vertices: the
- * same bytes for the same tets, whatever order they came in. [fails: oom] */
-int dl_mesh_sort(dl_mesh *m);
+ * same bytes for the same tets, whatever order they came in, and whatever
+ * the number of threads it runs on. [fails: oom] */
+int dl_mesh_sort(dl_mesh *m, int threads);
 
 #endif

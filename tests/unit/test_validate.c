@@ -461,7 +461,8 @@ static void test_mesh_sort(void)
                 memcpy(b.offset + 12 * t, q, 12);
             }
         }
-        CHECK(dl_mesh_sort(&a) == DL_OK && dl_mesh_sort(&b) == DL_OK,
+        /* one thread for a, two for b: the bytes may not depend on it */
+        CHECK(dl_mesh_sort(&a, 1) == DL_OK && dl_mesh_sort(&b, 2) == DL_OK,
               "sort");
         CHECK(a.nt == b.nt && memcmp(a.tet, b.tet, 16 * (size_t)a.nt) == 0 &&
               (!periodic || memcmp(a.offset, b.offset, 12 * (size_t)a.nt) ==
@@ -513,7 +514,7 @@ static void test_mesh_sort_runs(void)
                 }
         if (wild)
             m.tet[4 * 7 + 2] = NP + 5; /* out of range: one qsort */
-        CHECK(dl_mesh_sort(&m) == DL_OK && ascending(&m),
+        CHECK(dl_mesh_sort(&m, 2) == DL_OK && ascending(&m),
               "wild %d: tets not strictly ascending", wild);
         int first = 1;
         for (int32_t u = 0; u < NT; u++) {
