@@ -512,14 +512,56 @@ int dl_space_replay(dl_space *s, int npts, const int32_t *pts,
     return rc;
 }
 
+/* Half k of the slots of an export: counts the tets that go out, or with
+ * fill writes them from from[k] on. The first half's come first, in slot
+ * order, as one scan would write them. */
+typedef struct export_job {
+    const dl_space *s;
+    const uint8_t *skip;
+    dl_mesh *out;
+    int32_t count[2], from[2];
+    int fill;
+} export_job;
+
+static void export_half(void *arg, int32_t h)
+{
+    export_job *j = arg;
+    const dl_space *s = j->s;
+    const int32_t *tv = dl_tri_tets(s->tri);
+    int32_t ns = dl_tri_nslots(s->tri), mid = ns / 2, k = j->from[h], n = 0;
+    for (int32_t t = h ? mid : 0; t < (h ? ns : mid); t++) {
+        if ((j->skip != NULL && j->skip[t]) || !dl_space_canonical(s, t))
+            continue;
+        n++;
+        if (!j->fill)
+            continue;
+        for (int i = 0; i < 4; i++) {
+            int32_t v = tv[4 * (size_t)t + i];
+            j->out->tet[4 * (size_t)k + i] = label_of(s, s->orig[v]);
+            for (int a = 0; s->periodic && a < 3; a++)
+                j->out->offset[12 * (size_t)k + 3 * i + a] =
+                    s->off[3 * v + a];
+        }
+        k++;
+    }
+    j->count[h] = n;
+}
+
+static void export_run(export_job *j)
+{
+    if (j->s->threads >= 2 && dl_parallel_each(2, export_half, j) == DL_OK)
+        return;
+    export_half(j, 0);
+    export_half(j, 1);
+}
+
 int dl_space_export(const dl_space *s, const uint8_t *skip, dl_mesh *out,
                     dl_err *err)
 {
     memset(out, 0, sizeof *out);
-    int32_t ns = dl_tri_nslots(s->tri), nt = 0;
-    for (int32_t t = 0; t < ns; t++)
-        if ((skip == NULL || !skip[t]) && dl_space_canonical(s, t))
-            nt++;
+    export_job j = {s, skip, out, {0, 0}, {0, 0}, 0};
+    export_run(&j);
+    int32_t nt = j.count[0] + j.count[1];
     out->np = s->n;
     out->nt = nt;
     out->periodic = s->periodic;
@@ -537,18 +579,8 @@ int dl_space_export(const dl_space *s, const uint8_t *skip, dl_mesh *out,
     for (int32_t i = 0; i < s->n; i++)
         memcpy(out->xyz + 3 * (size_t)label_of(s, i), x + 3 * (size_t)i,
                3 * sizeof(double));
-    const int32_t *tv = dl_tri_tets(s->tri);
-    int32_t k = 0;
-    for (int32_t t = 0; t < ns; t++) {
-        if ((skip != NULL && skip[t]) || !dl_space_canonical(s, t))
-            continue;
-        for (int j = 0; j < 4; j++) {
-            int32_t v = tv[4 * (size_t)t + j];
-            out->tet[4 * (size_t)k + j] = label_of(s, s->orig[v]);
-            for (int a = 0; s->periodic && a < 3; a++)
-                out->offset[12 * (size_t)k + 3 * j + a] = s->off[3 * v + a];
-        }
-        k++;
-    }
+    j.from[1] = j.count[0];
+    j.fill = 1;
+    export_run(&j);
     return DL_OK;
 }
