@@ -209,8 +209,9 @@ typedef struct sort_job {
     int bad;         /* a half met an index out of range (set by both) */
 } sort_job;
 
-static void sort_half(sort_job *j, int32_t k)
+static void sort_half(void *arg, int32_t k)
 {
+    sort_job *j = arg;
     dl_mesh *m = j->m;
     int32_t mid = m->nt / 2, lo = k ? mid : 0, hi = k ? m->nt : mid;
     int32_t *at = j->at[k];
@@ -249,11 +250,6 @@ static void sort_chunk(void *arg, int32_t c)
     }
 }
 
-static void sort_halves(void *arg, int32_t k)
-{
-    sort_half(arg, k);
-}
-
 static void sort_stage(sort_job *j, int threads, int stage)
 {
     j->stage = stage;
@@ -265,7 +261,7 @@ static void sort_stage(sort_job *j, int threads, int stage)
                 sort_chunk(j, c);
         return;
     }
-    if (threads < 2 || dl_parallel_each(2, sort_halves, j) != DL_OK) {
+    if (threads < 2 || dl_parallel_each(2, sort_half, j) != DL_OK) {
         sort_half(j, 0);
         sort_half(j, 1);
     }
