@@ -1792,7 +1792,7 @@ int dl_tri_check(const dl_tri *t, int full, dl_err *err)
 
 /* ---------- copies ---------- */
 
-dl_tri *dl_tri_clone(const dl_tri *src, dl_err *err)
+dl_tri *dl_tri_clone(const dl_tri *src, int threads, dl_err *err)
 {
     if (src->in_tx) {
         dl_err_set(err, DL_EINTERNAL, "cloning a triangulation inside a "
@@ -1808,16 +1808,13 @@ dl_tri *dl_tri_clone(const dl_tri *src, dl_err *err)
         oom(err);
         return NULL;
     }
-    if (src->np > 0) {
-        memcpy(t->xyz, src->xyz, (size_t)src->np * 3 * sizeof *t->xyz);
-        memcpy(t->vtet, src->vtet, (size_t)src->np * sizeof *t->vtet);
-    }
-    if (src->ns > 0) {
-        memcpy(t->tet, src->tet, (size_t)src->ns * 4 * sizeof *t->tet);
-        memcpy(t->nbr, src->nbr, (size_t)src->ns * 4 * sizeof *t->nbr);
-        memcpy(t->mark, src->mark, (size_t)src->ns * sizeof *t->mark);
-        memcpy(t->born, src->born, (size_t)src->ns * sizeof *t->born);
-    }
+    size_t np = (size_t)src->np, ns = (size_t)src->ns;
+    dl_parallel_copy(threads, t->xyz, src->xyz, np * 3 * sizeof *t->xyz);
+    dl_parallel_copy(threads, t->vtet, src->vtet, np * sizeof *t->vtet);
+    dl_parallel_copy(threads, t->tet, src->tet, ns * 4 * sizeof *t->tet);
+    dl_parallel_copy(threads, t->nbr, src->nbr, ns * 4 * sizeof *t->nbr);
+    dl_parallel_copy(threads, t->mark, src->mark, ns * sizeof *t->mark);
+    dl_parallel_copy(threads, t->born, src->born, ns * sizeof *t->born);
     t->np = src->np;
     t->ns = src->ns;
     t->tx_id = src->tx_id;

@@ -55,8 +55,9 @@ int32_t dl_tri_vertex_tet(const dl_tri *t, int32_t v); /* a tet of v, or -1 */
 int dl_tri_star(const dl_tri *t, int32_t v, int32_t *out, int cap);
 
 /* A deep copy of t (outside a transaction), for a thread of its own to
- * work on: the same tets in the same slots. [fails: oom|internal] */
-dl_tri *dl_tri_clone(const dl_tri *t, dl_err *err);
+ * work on: the same tets in the same slots, copied on `threads` threads.
+ * [fails: oom|internal] */
+dl_tri *dl_tri_clone(const dl_tri *t, int threads, dl_err *err);
 
 /* Moves vertex v to p: removal of v, then insertion at p, keeping the id.
  * Returns DL_EGEOM (and changes nothing) when v's link is degenerate

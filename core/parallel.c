@@ -6,6 +6,7 @@
 
 #include <pthread.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 #include "engine_internal.h"
@@ -100,4 +101,34 @@ double dl_engine_now(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Parts of 256 KiB: dl_parallel_for splits work from 64 items on, so a
+ * copy goes parallel from 16 MiB. */
+enum { COPY_PART = 1 << 18 };
+
+typedef struct copy_job {
+    char *dst;
+    const char *src;
+    size_t n;
+} copy_job;
+
+static void copy_part(void *arg, int32_t k)
+{
+    copy_job *j = arg;
+    size_t lo = (size_t)k * COPY_PART;
+    size_t len = j->n - lo < COPY_PART ? j->n - lo : COPY_PART;
+    memcpy(j->dst + lo, j->src + lo, len);
+}
+
+void dl_parallel_copy(int threads, void *dst, const void *src, size_t n)
+{
+    size_t parts = (n + COPY_PART - 1) / COPY_PART;
+    copy_job j = {dst, src, n};
+    /* a failed start leaves some parts undone: copying all again is
+     * harmless, the source does not change */
+    if (n > 0 && (parts > INT32_MAX ||
+                  dl_parallel_for(threads, (int32_t)parts, copy_part, &j) !=
+                      DL_OK))
+        memcpy(dst, src, n);
 }

@@ -4,6 +4,7 @@
 #ifndef DL_PARALLEL_H
 #define DL_PARALLEL_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 /* Runs fn(ctx, i) for i in [0, n) on `threads` threads; the assignment of
@@ -18,6 +19,11 @@ int dl_parallel_for(int threads, int32_t n, void (*fn)(void *, int32_t),
  * run by the caller afterwards, so fn must not wait for the others.
  * [fails: internal (n > 64)] */
 int dl_parallel_each(int n, void (*fn)(void *, int32_t), void *ctx);
+
+/* memcpy(dst, src, n) on `threads` threads, in fixed parts: a big copy
+ * into fresh memory is bound by its page faults and by bandwidth, which
+ * threads share out. [fails: none (one thread when threads cannot start)] */
+void dl_parallel_copy(int threads, void *dst, const void *src, size_t n);
 
 /* Slot ranges for a scan over s slots in parallel: chunk k of
  * dl_chunks(s) covers [k * DL_CHUNK, min(s, (k + 1) * DL_CHUNK)). Fixed

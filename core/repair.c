@@ -1402,7 +1402,8 @@ static int workers_init(repair *r)
             break;
         }
         w->qcap = r->w[0].qcap;
-        memcpy(w->q, r->w[0].q, (size_t)w->qcap * sizeof *w->q);
+        dl_parallel_copy(e->threads, w->q, r->w[0].q,
+                         (size_t)w->qcap * sizeof *w->q);
     }
     return rc;
 }

@@ -404,7 +404,7 @@ int dl_space_build(dl_space *s, const double *xyz, int32_t n, int periodic,
 int dl_space_copy(const dl_space *s, dl_space *out, dl_err *err)
 {
     *out = *s;
-    out->tri = dl_tri_clone(s->tri, err);
+    out->tri = dl_tri_clone(s->tri, s->threads, err);
     return out->tri != NULL ? DL_OK : DL_ENOMEM;
 }
 

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "bigmem.h"
+#include "parallel.h"
 #include "testhelp.h"
 
 /* Does the mapping that holds address a carry the huge-page advice?
@@ -80,8 +81,42 @@ static void test_contents(void)
     free(b);
 }
 
+/* dl_parallel_copy: every byte, on one thread and on two, for sizes below
+ * a part, across the threshold where the parts go parallel, and with a
+ * tail that is no whole part. */
+static void test_parallel_copy(void)
+{
+    const size_t sizes[] = {0, 1, 1000, (16u << 20) - 1, (40u << 20) + 12345};
+    size_t big = sizes[4];
+    unsigned char *src = malloc(big), *dst = malloc(big);
+    CHECK(src != NULL && dst != NULL, "allocate %zu bytes", big);
+    if (src == NULL || dst == NULL) {
+        free(src);
+        free(dst);
+        return;
+    }
+    uint32_t x = 12345;
+    for (size_t i = 0; i < big; i++) {
+        x = x * 1103515245u + 12345u;
+        src[i] = (unsigned char)(x >> 24);
+    }
+    for (int threads = 1; threads <= 2; threads++)
+        for (size_t k = 0; k < sizeof sizes / sizeof sizes[0]; k++) {
+            memset(dst, 0xa5, big);
+            dl_parallel_copy(threads, dst, src, sizes[k]);
+            int same = memcmp(dst, src, sizes[k]) == 0;
+            /* and nothing past the end */
+            int past = sizes[k] < big && dst[sizes[k]] != 0xa5;
+            CHECK(same && !past, "%d threads, %zu bytes: %s", threads,
+                  sizes[k], same ? "wrote past the end" : "bytes differ");
+        }
+    free(src);
+    free(dst);
+}
+
 int main(void)
 {
     test_contents();
+    test_parallel_copy();
     TEST_REPORT("test_bigmem");
 }

@@ -418,7 +418,7 @@ static void test_replace(int32_t n, int grid, int nmoves)
     dl_err err = {0};
     dl_tri *t = dl_tri_new(&err);
     CHECK(dl_tri_build(t, p, n, 3, 1, &err) == DL_OK, "build: %s", err.msg);
-    dl_tri *u = dl_tri_clone(t, &err);
+    dl_tri *u = dl_tri_clone(t, 2, &err);
     uint64_t s = 21;
     double h = grid ? 1.0 : 1.0 / cbrt((double)n);
     int replayed = 0, fit = 1, undo = 1, refused = 1, nbusy = 0, busy_ok = 1,
