@@ -213,8 +213,8 @@ static void sort_half(void *arg, int32_t k)
 {
     sort_job *j = arg;
     dl_mesh *m = j->m;
-    int32_t mid = m->nt / 2, lo = k ? mid : 0, hi = k ? m->nt : mid;
-    int32_t *at = j->at[k];
+    int32_t lo, hi, *at = j->at[k];
+    dl_half(m->nt, k, &lo, &hi);
     for (int32_t t = lo; t < hi; t++) {
         if (j->stage == 0) {
             int32_t v = least_vertex(m, t);
@@ -261,10 +261,7 @@ static void sort_stage(sort_job *j, int threads, int stage)
                 sort_chunk(j, c);
         return;
     }
-    if (threads < 2 || dl_parallel_each(2, sort_half, j) != DL_OK) {
-        sort_half(j, 0);
-        sort_half(j, 1);
-    }
+    dl_parallel_halves(threads, sort_half, j);
 }
 
 int dl_mesh_sort(dl_mesh *m, int threads)

@@ -103,6 +103,18 @@ double dl_engine_now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+void dl_parallel_halves(int threads, void (*fn)(void *, int32_t), void *ctx)
+{
+    /* dl_parallel_each fails only past 64 threads, and runs a k whose
+     * thread cannot start on the caller's */
+    if (threads >= 2) {
+        (void)dl_parallel_each(2, fn, ctx);
+        return;
+    }
+    fn(ctx, 0);
+    fn(ctx, 1);
+}
+
 /* Parts of 256 KiB: dl_parallel_for splits work from 64 items on, so a
  * copy goes parallel from 16 MiB. */
 enum { COPY_PART = 1 << 18 };

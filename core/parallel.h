@@ -20,6 +20,19 @@ int dl_parallel_for(int threads, int32_t n, void (*fn)(void *, int32_t),
  * [fails: internal (n > 64)] */
 int dl_parallel_each(int n, void (*fn)(void *, int32_t), void *ctx);
 
+/* Runs fn(ctx, 0) and fn(ctx, 1): on two threads when threads >= 2, else
+ * one after the other. For scans cut in two halves (dl_half) that keep
+ * their own counts or minima and combine them in a fixed order.
+ * [fails: none] */
+void dl_parallel_halves(int threads, void (*fn)(void *, int32_t), void *ctx);
+
+/* Half k (0 or 1) of the range [0, n): [*lo, *hi). */
+static inline void dl_half(int32_t n, int32_t k, int32_t *lo, int32_t *hi)
+{
+    *lo = k ? n / 2 : 0;
+    *hi = k ? n : n / 2;
+}
+
 /* memcpy(dst, src, n) on `threads` threads, in fixed parts: a big copy
  * into fresh memory is bound by its page faults and by bandwidth, which
  * threads share out. [fails: none (one thread when threads cannot start)] */

@@ -66,8 +66,9 @@ typedef struct nn_job {
 static void nn_task(void *arg, int32_t k)
 {
     nn_job *j = arg;
-    int32_t ns = dl_tri_nslots(j->e->sp.tri), mid = ns / 2;
-    nn_scan(j->e, k ? mid : 0, k ? ns : mid, j->part[k]);
+    int32_t lo, hi;
+    dl_half(dl_tri_nslots(j->e->sp.tri), k, &lo, &hi);
+    nn_scan(j->e, lo, hi, j->part[k]);
 }
 
 void dl_engine_nn(dl_engine *e)
@@ -85,7 +86,7 @@ void dl_engine_nn(dl_engine *e)
     }
     for (int32_t i = 0; i < e->n; i++)
         j.part[1][i] = INFINITY;
-    (void)dl_parallel_each(2, nn_task, &j); /* fails only past 64 */
+    dl_parallel_halves(e->threads, nn_task, &j);
     for (int32_t i = 0; i < e->n; i++)
         if (j.part[1][i] < e->nn[i])
             e->nn[i] = j.part[1][i];
@@ -117,9 +118,9 @@ static void stars_task(void *arg, int32_t k)
 {
     stars_job *j = arg;
     const int32_t *tv = dl_tri_tets(j->e->sp.tri);
-    int32_t n = j->e->n, ns = dl_tri_nslots(j->e->sp.tri), mid = ns / 2;
-    int32_t *at = j->at[k];
-    for (int32_t s = k ? mid : 0; s < (k ? ns : mid); s++)
+    int32_t n = j->e->n, lo, hi, *at = j->at[k];
+    dl_half(dl_tri_nslots(j->e->sp.tri), k, &lo, &hi);
+    for (int32_t s = lo; s < hi; s++)
         if (tv[4 * (size_t)s] != DL_DEAD)
             for (int i = 0; i < 4; i++) {
                 int32_t v = tv[4 * (size_t)s + i];
@@ -130,14 +131,6 @@ static void stars_task(void *arg, int32_t k)
                 else
                     at[v]++;
             }
-}
-
-static void stars_run(stars_job *j)
-{
-    if (j->e->threads >= 2 && dl_parallel_each(2, stars_task, j) == DL_OK)
-        return;
-    stars_task(j, 0);
-    stars_task(j, 1);
 }
 
 /* The two halves of the slots are counted and filled in parallel, the
@@ -152,7 +145,7 @@ static int stars_build(const dl_engine *e, dl_stars *st)
     int rc = DL_ENOMEM;
     if (j.at[0] == NULL || j.at[1] == NULL || start == NULL)
         goto done;
-    stars_run(&j);
+    dl_parallel_halves(e->threads, stars_task, &j);
     start[0] = 0;
     for (int32_t p = 0; p < n; p++) {
         int32_t a = j.at[0][p], b = j.at[1][p];
@@ -164,7 +157,7 @@ static int stars_build(const dl_engine *e, dl_stars *st)
     if (j.tet == NULL)
         goto done;
     j.fill = 1;
-    stars_run(&j);
+    dl_parallel_halves(e->threads, stars_task, &j);
     st->start = start;
     st->tet = j.tet;
     start = NULL;

@@ -528,8 +528,9 @@ static void export_half(void *arg, int32_t h)
     export_job *j = arg;
     const dl_space *s = j->s;
     const int32_t *tv = dl_tri_tets(s->tri);
-    int32_t ns = dl_tri_nslots(s->tri), mid = ns / 2, k = j->from[h], n = 0;
-    for (int32_t t = h ? mid : 0; t < (h ? ns : mid); t++) {
+    int32_t lo, hi, k = j->from[h], n = 0;
+    dl_half(dl_tri_nslots(s->tri), h, &lo, &hi);
+    for (int32_t t = lo; t < hi; t++) {
         if ((j->skip != NULL && j->skip[t]) || !dl_space_canonical(s, t))
             continue;
         n++;
@@ -547,20 +548,12 @@ static void export_half(void *arg, int32_t h)
     j->count[h] = n;
 }
 
-static void export_run(export_job *j)
-{
-    if (j->s->threads >= 2 && dl_parallel_each(2, export_half, j) == DL_OK)
-        return;
-    export_half(j, 0);
-    export_half(j, 1);
-}
-
 int dl_space_export(const dl_space *s, const uint8_t *skip, dl_mesh *out,
                     dl_err *err)
 {
     memset(out, 0, sizeof *out);
     export_job j = {s, skip, out, {0, 0}, {0, 0}, 0};
-    export_run(&j);
+    dl_parallel_halves(s->threads, export_half, &j);
     int32_t nt = j.count[0] + j.count[1];
     out->np = s->n;
     out->nt = nt;
@@ -581,6 +574,6 @@ int dl_space_export(const dl_space *s, const uint8_t *skip, dl_mesh *out,
                3 * sizeof(double));
     j.from[1] = j.count[0];
     j.fill = 1;
-    export_run(&j);
+    dl_parallel_halves(s->threads, export_half, &j);
     return DL_OK;
 }
