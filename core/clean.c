@@ -303,10 +303,7 @@ static int run_phases(run *r, const double *xyz)
                    ? dl_err_set(err, rc, "canceled during pass")
                    : dl_err_set(err, rc, "out of memory in the pass");
     phase_done(r, DL_PHASE_PASS);
-    dl_space_free(&e->sp);
-    rc = dl_space_build(&e->sp, e->cur, e->n, o->periodic, o->box, o->seed,
-                        e->threads, err);
-    e->sp.label = r->perm;
+    rc = dl_space_rebuild(&e->sp, e->cur, o->seed, err);
     if (rc != DL_OK)
         return rc;
     phase_done(r, DL_PHASE_REBUILD);

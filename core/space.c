@@ -363,11 +363,14 @@ static int build_once(dl_space *s, const double *xyz, dl_err *err)
     return rc;
 }
 
-int dl_space_build(dl_space *s, const double *xyz, int32_t n, int periodic,
-                   const double box[3], uint64_t seed, int threads,
-                   dl_err *err)
+/* dl_space_build into triangulation tri (NULL: a new one), whose arrays
+ * are reused. */
+static int build_space(dl_space *s, const double *xyz, int32_t n,
+                       int periodic, const double box[3], uint64_t seed,
+                       int threads, dl_tri *tri, dl_err *err)
 {
     memset(s, 0, sizeof *s);
+    s->tri = tri;
     s->periodic = periodic;
     s->n = n;
     s->seed = seed;
@@ -399,6 +402,25 @@ int dl_space_build(dl_space *s, const double *xyz, int32_t n, int periodic,
             s->box[j] = box[j];
         s->margin = m;
     }
+}
+
+int dl_space_build(dl_space *s, const double *xyz, int32_t n, int periodic,
+                   const double box[3], uint64_t seed, int threads,
+                   dl_err *err)
+{
+    return build_space(s, xyz, n, periodic, box, seed, threads, NULL, err);
+}
+
+int dl_space_rebuild(dl_space *s, const double *xyz, uint64_t seed,
+                     dl_err *err)
+{
+    dl_space was = *s;
+    s->tri = NULL;
+    dl_space_free(s);
+    int rc = build_space(s, xyz, was.n, was.periodic, was.box, seed,
+                         was.threads, was.tri, err);
+    s->label = was.label;
+    return rc;
 }
 
 int dl_space_copy(const dl_space *s, dl_space *out, dl_err *err)

@@ -43,6 +43,14 @@ int dl_space_build(dl_space *s, const double *xyz, int32_t n, int periodic,
                    const double box[3], uint64_t seed, int threads,
                    dl_err *err);
 
+/* Builds s anew for moved points xyz[3 s->n], with the same point count,
+ * kind, box, threads and labels, into the arrays of s's triangulation: a
+ * 1M-point build into fresh memory spends a tenth of its time having the
+ * kernel zero the pages. The result is that of dl_space_build, slot for
+ * slot. On failure s holds a freeable space. [fails: oom|geom|range] */
+int dl_space_rebuild(dl_space *s, const double *xyz, uint64_t seed,
+                     dl_err *err);
+
 void dl_space_free(dl_space *s);
 
 /* Is tet slot t (live, finite) a kept tet? [fails: none] */

@@ -10,7 +10,9 @@
 #include <string.h>
 
 #include "clean.h"
+#include "delaunay.h"
 #include "gen.h"
+#include "order.h"
 #include "space.h"
 #include "testhelp.h"
 #include "../oracle/check.h"
@@ -221,6 +223,63 @@ static void test_sparse_threads(void)
     free(x);
 }
 
+/* Do spaces a and b hold the same vertices and tets, slot for slot? */
+static int same_space(const dl_space *a, const dl_space *b)
+{
+    const dl_tri *ta = a->tri, *tb = b->tri;
+    int32_t ns = dl_tri_nslots(ta);
+    return a->nv == b->nv && ns == dl_tri_nslots(tb) &&
+           memcmp(a->orig, b->orig, (size_t)a->nv * sizeof *a->orig) == 0 &&
+           memcmp(dl_tri_xyz(ta), dl_tri_xyz(tb),
+                  (size_t)a->nv * 3 * sizeof(double)) == 0 &&
+           memcmp(dl_tri_tets(ta), dl_tri_tets(tb),
+                  (size_t)ns * 4 * sizeof(int32_t)) == 0 &&
+           memcmp(dl_tri_nbrs(ta), dl_tri_nbrs(tb),
+                  (size_t)ns * 4 * sizeof(int32_t)) == 0;
+}
+
+/* dl_space_rebuild, into the arrays of a triangulation of other points,
+ * gives what a fresh dl_space_build gives, slot for slot: periodic and
+ * bounded, with enough points (80k) for the build's rounds on two
+ * threads. */
+static void test_rebuild(void)
+{
+    for (int periodic = 1; periodic >= 0; periodic--) {
+        int32_t np = 0;
+        double *x = NULL, *y = NULL;
+        dl_err e = {0, ""};
+        if (dl_gen_points(DL_GEN_JITTERED, 80000, 0.3, periodic, 3, &x, &np,
+                          &e) != DL_OK ||
+            (y = malloc((size_t)np * 3 * sizeof *y)) == NULL) {
+            CHECK(0, "gen: %s", e.msg);
+            free(x);
+            return;
+        }
+        uint64_t st = 17; /* y: x moved by up to a tenth of a spacing */
+        for (int32_t i = 0; i < 3 * np; i++) {
+            double u = (double)(dl_order_rand(&st) >> 11) * 0x1.0p-53;
+            y[i] = x[i] + (u - 0.5) * 0.2 / 43.0;
+            if (periodic)
+                y[i] = y[i] < 0 ? y[i] + 1 : y[i] >= 1 ? y[i] - 1 : y[i];
+        }
+        dl_space a, b;
+        int ra = dl_space_build(&a, x, np, periodic, UNIT, 1, 2, &e);
+        int rb = dl_space_build(&b, y, np, periodic, UNIT, 5, 2, &e);
+        CHECK(ra == DL_OK && rb == DL_OK, "builds: %s", e.msg);
+        if (ra == DL_OK && rb == DL_OK) {
+            int rc = dl_space_rebuild(&a, y, 5, &e);
+            CHECK(rc == DL_OK, "rebuild: %s", e.msg);
+            CHECK(rc == DL_OK && same_space(&a, &b),
+                  "%s: the rebuild differs from a fresh build",
+                  periodic ? "periodic" : "bounded");
+        }
+        dl_space_free(&a);
+        dl_space_free(&b);
+        free(x);
+        free(y);
+    }
+}
+
 static void test_deterministic(void)
 {
     int32_t np = 0;
@@ -270,6 +329,7 @@ int main(void)
     test_sparse();
     test_sparse_threads();
     test_deterministic();
+    test_rebuild();
     test_bad_input();
     TEST_REPORT("test_periodic");
 }
