@@ -130,12 +130,12 @@ void dl_mesh_quality(const dl_mesh *m, dl_quality *q)
 /* The points renumbered along a Hilbert curve: internal point i is the
  * caller's point (*perm)[i]. Every phase walks points in index order, and
  * this makes that walk coherent in memory. */
-static int hilbert_copy(const double *xyz, int32_t np, double **out,
-                        int32_t **perm, dl_err *err)
+static int hilbert_copy(const double *xyz, int32_t np, int threads,
+                        double **out, int32_t **perm, dl_err *err)
 {
     *out = malloc((size_t)np * 3 * sizeof **out);
     *perm = malloc((size_t)np * sizeof **perm);
-    if (*out == NULL || *perm == NULL || dl_order_hilbert(xyz, np, *perm)) {
+    if (*out == NULL || *perm == NULL || dl_order_hilbert(xyz, np, threads, *perm)) {
         free(*out);
         free(*perm);
         *out = NULL;
@@ -160,7 +160,7 @@ int dl_delaunay(const double *xyz, int32_t np, int periodic,
     double *sorted = NULL;
     int32_t *perm = NULL;
     if (rc == DL_OK)
-        rc = hilbert_copy(xyz, np, &sorted, &perm, err);
+        rc = hilbert_copy(xyz, np, count_threads(0), &sorted, &perm, err);
     if (rc != DL_OK)
         return rc;
     dl_space sp;
@@ -389,7 +389,7 @@ int dl_clean(const double *xyz, int32_t np, const dl_options *opt,
     e->err = err;
     e->t_start = r.t_phase = dl_engine_now();
     double *sorted = NULL;
-    rc = hilbert_copy(xyz, np, &sorted, &r.perm, err);
+    rc = hilbert_copy(xyz, np, e->threads, &sorted, &r.perm, err);
     e->orig = sorted;
     e->cur = malloc((size_t)np * 3 * sizeof *e->cur);
     e->nn = malloc((size_t)np * sizeof *e->nn);

@@ -1080,7 +1080,7 @@ int dl_tri_build(dl_tri *t, const double *xyz, int32_t np, uint64_t seed,
     int32_t *order = malloc((size_t)np * sizeof *order);
     if (order == NULL)
         return oom(err);
-    int rc = dl_order_brio(xyz, np, seed, order);
+    int rc = dl_order_brio(xyz, np, seed, threads, order);
     if (rc == DL_OK)
         rc = build_ordered(t, xyz, np, order, threads);
     free(order);

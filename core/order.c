@@ -2,8 +2,10 @@
 #include "order.h"
 
 #include <stdlib.h>
+#include <string.h>
 
 #include "err.h"
+#include "parallel.h"
 
 uint64_t dl_order_rand(uint64_t *state)
 {
@@ -138,29 +140,76 @@ static int cmp_keyed(const void *a, const void *b)
     return (x->idx > y->idx) - (x->idx < y->idx);
 }
 
-/* LSD radix sort on the 48-bit keys: qsort is the bottleneck otherwise. */
-static int sort_keyed(keyed *a, int32_t n)
+enum {
+    DIGIT = 12,            /* radix bits: four passes over 48-bit keys */
+    NBUCKET = 1 << DIGIT,
+    PAR_KEYS = 65536       /* below this, one thread: a thread costs more */
+};
+
+/* One pass of the radix sort, cut in two halves of the input that count
+ * and scatter at once: half 1's elements of a bucket go after half 0's,
+ * so the pass is as stable as one scan, and the order is the same. */
+typedef struct radix {
+    const keyed *from;
+    keyed *to;
+    int32_t n;
+    int shift;
+    int32_t count[2][NBUCKET];
+} radix;
+
+/* Both halves work on local copies of their counts: stores into the
+ * keyed array could otherwise alias them, and every element would reload
+ * them. */
+static void count_half(void *arg, int32_t k)
+{
+    radix *r = arg;
+    int32_t lo, hi, c[NBUCKET] = {0};
+    dl_half(r->n, k, &lo, &hi);
+    const keyed *from = r->from;
+    int shift = r->shift;
+    for (int32_t i = lo; i < hi; i++)
+        c[(from[i].key >> shift) & (NBUCKET - 1)]++;
+    memcpy(r->count[k], c, sizeof c);
+}
+
+static void scatter_half(void *arg, int32_t k)
+{
+    radix *r = arg;
+    int32_t lo, hi, at[NBUCKET]; /* where each bucket's part goes on */
+    dl_half(r->n, k, &lo, &hi);
+    memcpy(at, r->count[k], sizeof at);
+    const keyed *from = r->from;
+    keyed *to = r->to;
+    int shift = r->shift;
+    for (int32_t i = lo; i < hi; i++)
+        to[at[(from[i].key >> shift) & (NBUCKET - 1)]++] = from[i];
+}
+
+/* LSD radix sort of a[0..n) on the 48-bit keys, stable (qsort is the
+ * bottleneck otherwise), with tmp[n] as scratch; on two threads from
+ * PAR_KEYS elements up, with the same result. */
+static void sort_keyed(keyed *a, keyed *tmp, int32_t n, int threads, radix *r)
 {
     if (n < 4096) {
         qsort(a, (size_t)n, sizeof *a, cmp_keyed);
-        return DL_OK;
+        return;
     }
-    keyed *tmp = malloc((size_t)n * sizeof *tmp);
-    if (tmp == NULL)
-        return DL_ENOMEM;
-    for (int shift = 0; shift < 48; shift += 12) {
-        int32_t count[4097] = {0};
-        for (int32_t i = 0; i < n; i++)
-            count[((a[i].key >> shift) & 4095) + 1]++;
-        for (int b = 0; b < 4096; b++)
-            count[b + 1] += count[b];
-        for (int32_t i = 0; i < n; i++)
-            tmp[count[(a[i].key >> shift) & 4095]++] = a[i];
+    int t = n < PAR_KEYS ? 1 : threads;
+    r->n = n;
+    for (r->shift = 0; r->shift < 48; r->shift += DIGIT) {
+        r->from = a;
+        r->to = tmp;
+        dl_parallel_halves(t, count_half, r);
+        for (int32_t b = 0, at = 0; b < NBUCKET; b++) {
+            int32_t c0 = r->count[0][b], c1 = r->count[1][b];
+            r->count[0][b] = at;
+            r->count[1][b] = at + c0;
+            at += c0 + c1;
+        }
+        dl_parallel_halves(t, scatter_half, r);
         keyed *x = a; a = tmp; tmp = x;
     }
     /* four passes: the sorted data is back in the caller's array */
-    free(tmp);
-    return DL_OK;
 }
 
 static void bounds(const double *xyz, int32_t np, double lo[3], double hi[3])
@@ -175,22 +224,84 @@ static void bounds(const double *xyz, int32_t np, double lo[3], double hi[3])
         }
 }
 
-int dl_order_hilbert(const double *xyz, int32_t np, int32_t *order)
-{
+/* The keys of every point, in index order (the points are read in the
+ * order they lie in memory, not in the shuffled one): into key[i], or
+ * with NULL key into k[i] along with i. */
+typedef struct keys {
+    const double *xyz;
+    int32_t np;
     double lo[3], hi[3];
-    bounds(xyz, np, lo, hi);
-    keyed *k = malloc((size_t)(np > 0 ? np : 1) * sizeof *k);
-    if (k == NULL)
-        return DL_ENOMEM;
-    for (int32_t i = 0; i < np; i++) {
-        k[i].key = dl_order_hilbert_key(xyz + 3 * (size_t)i, lo, hi);
-        k[i].idx = i;
+    uint64_t *key;
+    keyed *k;
+} keys;
+
+static void keys_half(void *arg, int32_t h)
+{
+    keys *c = arg;
+    int32_t lo, hi;
+    dl_half(c->np, h, &lo, &hi);
+    for (int32_t i = lo; i < hi; i++) {
+        uint64_t key = dl_order_hilbert_key(c->xyz + 3 * (size_t)i, c->lo,
+                                            c->hi);
+        if (c->key != NULL) {
+            c->key[i] = key;
+        } else {
+            c->k[i].key = key;
+            c->k[i].idx = i;
+        }
     }
-    int rc = sort_keyed(k, np);
-    for (int32_t i = 0; rc == DL_OK && i < np; i++)
-        order[i] = k[i].idx;
-    free(k);
-    return rc;
+}
+
+/* The scratch of an ordering: the keyed elements, the sort's second
+ * buffer and counts, and for BRIO every point's key. */
+typedef struct scratch {
+    uint64_t *key;
+    keyed *k, *tmp;
+    radix *r;
+} scratch;
+
+static void scratch_free(scratch *s)
+{
+    free(s->key);
+    free(s->k);
+    free(s->tmp);
+    free(s->r);
+}
+
+/* Allocates s and computes the keys: into s->key with by_point, else into
+ * s->k in index order. */
+static int scratch_init(scratch *s, const double *xyz, int32_t np,
+                        int by_point, int threads)
+{
+    size_t n = (size_t)(np > 0 ? np : 1);
+    s->key = by_point ? malloc(n * sizeof *s->key) : NULL;
+    s->k = malloc(n * sizeof *s->k);
+    s->tmp = malloc(n * sizeof *s->tmp);
+    s->r = malloc(sizeof *s->r);
+    if ((by_point && s->key == NULL) || s->k == NULL || s->tmp == NULL ||
+        s->r == NULL) {
+        scratch_free(s);
+        return DL_ENOMEM;
+    }
+    if (np == 0)
+        return DL_OK;
+    keys c = {.xyz = xyz, .np = np, .key = s->key, .k = s->k};
+    bounds(xyz, np, c.lo, c.hi);
+    dl_parallel_halves(np < PAR_KEYS ? 1 : threads, keys_half, &c);
+    return DL_OK;
+}
+
+int dl_order_hilbert(const double *xyz, int32_t np, int threads,
+                     int32_t *order)
+{
+    scratch s;
+    if (scratch_init(&s, xyz, np, 0, threads) != DL_OK)
+        return DL_ENOMEM;
+    sort_keyed(s.k, s.tmp, np, threads, s.r);
+    for (int32_t i = 0; i < np; i++)
+        order[i] = s.k[i].idx;
+    scratch_free(&s);
+    return DL_OK;
 }
 
 int32_t dl_order_brio_end(int32_t np, int32_t start)
@@ -203,16 +314,14 @@ int32_t dl_order_brio_end(int32_t np, int32_t start)
     return end;
 }
 
-int dl_order_brio(const double *xyz, int32_t np, uint64_t seed,
+int dl_order_brio(const double *xyz, int32_t np, uint64_t seed, int threads,
                   int32_t *order)
 {
-    double lo[3], hi[3];
-    bounds(xyz, np, lo, hi);
-    keyed *k = malloc((size_t)(np > 0 ? np : 1) * sizeof *k);
-    if (k == NULL)
+    scratch s;
+    if (scratch_init(&s, xyz, np, 1, threads) != DL_OK)
         return DL_ENOMEM;
     /* shuffle, then cut into rounds of doubling size: the first round
-     * holds the first np/2^r points */
+     * holds the first np/2^r points; each round is sorted by key, stably */
     uint64_t st = seed ^ 0x5851F42D4C957F2Dull;
     for (int32_t i = 0; i < np; i++)
         order[i] = i;
@@ -220,22 +329,17 @@ int dl_order_brio(const double *xyz, int32_t np, uint64_t seed,
         int32_t j = (int32_t)(dl_order_rand(&st) % (uint64_t)(i + 1));
         int32_t x = order[i]; order[i] = order[j]; order[j] = x;
     }
-    int32_t start = 0;
-    int32_t end = dl_order_brio_end(np, 0);
-    int rc = DL_OK;
-    while (start < np && rc == DL_OK) {
-        int32_t n = end - start;
+    for (int32_t start = 0, end = dl_order_brio_end(np, 0); start < np;
+         start = end, end = dl_order_brio_end(np, end)) {
+        int32_t n = end - start, *o = order + start;
         for (int32_t i = 0; i < n; i++) {
-            int32_t v = order[start + i];
-            k[i].key = dl_order_hilbert_key(xyz + 3 * (size_t)v, lo, hi);
-            k[i].idx = v;
+            s.k[i].key = s.key[o[i]];
+            s.k[i].idx = o[i];
         }
-        rc = sort_keyed(k, n);
-        for (int32_t i = 0; rc == DL_OK && i < n; i++)
-            order[start + i] = k[i].idx;
-        start = end;
-        end = dl_order_brio_end(np, end);
+        sort_keyed(s.k, s.tmp, n, threads, s.r);
+        for (int32_t i = 0; i < n; i++)
+            o[i] = s.k[i].idx;
     }
-    free(k);
-    return rc;
+    scratch_free(&s);
+    return DL_OK;
 }

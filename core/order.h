@@ -7,9 +7,9 @@
 
 #include <stdint.h>
 
-/* Writes a permutation of 0..np-1 into order. Deterministic in seed.
- * [fails: oom] */
-int dl_order_brio(const double *xyz, int32_t np, uint64_t seed,
+/* Writes a permutation of 0..np-1 into order. Deterministic in seed; the
+ * same whatever the thread count. [fails: oom] */
+int dl_order_brio(const double *xyz, int32_t np, uint64_t seed, int threads,
                   int32_t *order);
 
 /* Where the BRIO round of np points that starts at `start` ends: rounds
@@ -21,7 +21,8 @@ int32_t dl_order_brio_end(int32_t np, int32_t start);
 /* Writes the permutation of 0..np-1 that sorts the points along a Hilbert
  * curve (ties by index). The engine numbers points this way internally so
  * that neighbours in space are neighbours in memory. [fails: oom] */
-int dl_order_hilbert(const double *xyz, int32_t np, int32_t *order);
+int dl_order_hilbert(const double *xyz, int32_t np, int threads,
+                     int32_t *order);
 
 /* Hilbert index (16 bits per axis) of p within the box lo..hi.
  * [fails: none] */

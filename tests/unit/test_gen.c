@@ -5,6 +5,7 @@
  * bit for bit against Skilling's loops written out plainly. */
 #include <math.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
@@ -579,6 +580,100 @@ static void test_hilbert_key(void)
           n);
 }
 
+/* Points on a coarse lattice, many on the same site: their keys tie, and
+ * ties are where a sort can lose the order it must keep. */
+static double *lattice_points(int32_t n, uint64_t seed)
+{
+    double *x = malloc((size_t)n * 3 * sizeof *x);
+    for (int32_t i = 0; x != NULL && i < 3 * n; i++)
+        x[i] = (double)(dl_order_rand(&seed) % 37) / 36.0;
+    return x;
+}
+
+typedef struct ref_keyed {
+    uint64_t key;
+    int32_t idx;
+} ref_keyed;
+
+static int cmp_ref(const void *a, const void *b)
+{
+    const ref_keyed *x = a, *y = b;
+    if (x->key != y->key)
+        return x->key < y->key ? -1 : 1;
+    return (x->idx > y->idx) - (x->idx < y->idx);
+}
+
+/* Is order a permutation of 0..n-1? */
+static int permutation(const int32_t *order, int32_t n)
+{
+    char *seen = calloc((size_t)n, 1);
+    int ok = seen != NULL;
+    for (int32_t i = 0; ok && i < n; i++) {
+        ok = order[i] >= 0 && order[i] < n && !seen[order[i]];
+        if (ok)
+            seen[order[i]] = 1;
+    }
+    free(seen);
+    return ok;
+}
+
+/* The Hilbert order against qsort of (key, index); BRIO's rounds each
+ * sorted by key, one thread against two (the sort runs on two from 65536
+ * points up, in halves that must interleave as one scan). */
+static void test_orders(void)
+{
+    const int32_t sizes[] = {3000, 70001, 300000};
+    const double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+    for (size_t z = 0; z < sizeof sizes / sizeof sizes[0]; z++) {
+        int32_t n = sizes[z];
+        double *x = lattice_points(n, 5 + z);
+        int32_t *o1 = malloc((size_t)n * sizeof *o1);
+        int32_t *o2 = malloc((size_t)n * sizeof *o2);
+        ref_keyed *r = malloc((size_t)n * sizeof *r);
+        if (x == NULL || o1 == NULL || o2 == NULL || r == NULL) {
+            CHECK(0, "out of memory for %d points", (int)n);
+            free(x), free(o1), free(o2), free(r);
+            return;
+        }
+        for (int32_t i = 0; i < n; i++) { /* the lattice spans [0, 1] */
+            r[i].key = dl_order_hilbert_key(x + 3 * (size_t)i, lo, hi);
+            r[i].idx = i;
+        }
+        qsort(r, (size_t)n, sizeof *r, cmp_ref);
+        for (int t = 1; t <= 2; t++) {
+            CHECK(dl_order_hilbert(x, n, t, o1) == DL_OK, "hilbert %d", n);
+            int32_t bad = 0;
+            for (int32_t i = 0; i < n; i++)
+                bad += o1[i] != r[i].idx;
+            CHECK(bad == 0, "hilbert order of %d points with threads = %d: %d "
+                  "places differ from qsort by (key, index)", (int)n, t,
+                  (int)bad);
+        }
+        CHECK(dl_order_brio(x, n, 9, 1, o1) == DL_OK, "brio %d", (int)n);
+        CHECK(dl_order_brio(x, n, 9, 2, o2) == DL_OK, "brio %d", (int)n);
+        CHECK(permutation(o1, n), "brio of %d points: not a permutation",
+              (int)n);
+        CHECK(memcmp(o1, o2, (size_t)n * sizeof *o1) == 0,
+              "brio of %d points: one thread and two differ", (int)n);
+        int32_t unsorted = 0, rounds = 0;
+        for (int32_t a = 0, b = dl_order_brio_end(n, 0); a < n;
+             a = b, b = dl_order_brio_end(n, b), rounds++)
+            for (int32_t i = a + 1; i < b; i++)
+                unsorted += dl_order_hilbert_key(x + 3 * (size_t)o1[i - 1],
+                                                 lo, hi) >
+                            dl_order_hilbert_key(x + 3 * (size_t)o1[i], lo,
+                                                 hi);
+        CHECK(unsorted == 0 && rounds > (n > 2000),
+              "brio of %d points: %d of its %d rounds' neighbours out of "
+              "key order", (int)n, (int)unsorted, (int)rounds);
+        CHECK(dl_order_brio(x, n, 10, 2, o2) == DL_OK &&
+                  memcmp(o1, o2, (size_t)n * sizeof *o1) != 0,
+              "brio of %d points: seeds 9 and 10 give the same order",
+              (int)n);
+        free(x), free(o1), free(o2), free(r);
+    }
+}
+
 /* Prints the time of a large Poisson set (not asserted: the machine may be
  * shared); sanitizer builds time a smaller one. */
 static void test_timing(void)
@@ -613,6 +708,7 @@ int main(void)
     test_determinism();
     test_poisson();
     test_hilbert_key();
+    test_orders();
     test_timing();
     TEST_REPORT("test_gen");
 }
