@@ -315,12 +315,12 @@ static int run_phases(run *r, const double *xyz)
     return finish(r, xyz);
 }
 
-/* With snapped faces, peeling's bar (and its far shields): the target, or
+/* With snapped faces, the floor of peeling's bar: the target, or
  * the sliver bar, or below it the worst tet the repair kept (below it when
  * the time limit cut the repair short): a bar above the tets inside would
  * eat into them, layer after layer (a 1M jittered cube at 9 degrees: 3.8%
  * peeled, in 149 s). */
-static double far_bar(const dl_engine *e)
+static double peel_floor(const dl_engine *e)
 {
     if (e->home == NULL)
         return 0;
@@ -339,9 +339,11 @@ static int output(run *r)
     uint8_t *skip = calloc((size_t)dl_tri_nslots(e->sp.tri) + 1, 1);
     if (skip == NULL)
         return dl_err_set(e->err, DL_ENOMEM, "out of memory peeling");
+    dl_peel_rules rules = {o->target_dihedral, peel_floor(e),
+                           e->home != NULL, e->skin};
     if (!o->periodic && o->peel &&
-        (rc = dl_peel(&e->sp, o->target_dihedral, e->skin, far_bar(e),
-                      e->threads, skip, &r->res->n_peeled))) {
+        (rc = dl_peel(&e->sp, &rules, e->threads, skip,
+                      &r->res->n_peeled))) {
         free(skip);
         return dl_err_set(e->err, rc, "out of memory peeling");
     }

@@ -182,16 +182,23 @@ int dl_repair_run(dl_engine *e);
  * rounds before it stops (repair.c). */
 #define DL_SLIVER_DIHEDRAL 18.0
 
+/* What peeling takes. */
+typedef struct dl_peel_rules {
+    double bar;          /* a tet below it is bad; <= 0: the default bar */
+    double floor;        /* the bar, default or not, is at least this */
+    int far_shields;     /* snapped box faces: bad tets two good tets from
+                          * the boundary go too, with those tets */
+    const uint8_t *skin; /* vertices that count as boundary from the start
+                          * (may be NULL) */
+} dl_peel_rules;
+
 /* Peeling (bounded sets): removes the bad tets at the boundary, and those
  * that the removal exposes, until none is left; skip[slot] marks them.
- * Vertices flagged in skin (may be NULL) count as boundary from the start.
- * thr <= 0: the worst tet away from the boundary sets the bar, raised to
+ * The default bar: the worst tet away from the boundary, raised to
  * DL_SLIVER_DIHEDRAL or the worst tet with no boundary vertex, whichever is
- * lower (found on threads threads). far > 0 (for snapped box faces): bad
- * tets two good tets from the boundary go too, with those tets, and the
- * bar is at least far. [fails: oom] */
-int dl_peel(const dl_space *s, double thr, const uint8_t *skin, double far,
-            int threads, uint8_t *skip, int32_t *npeeled);
+ * lower (found on threads threads). [fails: oom] */
+int dl_peel(const dl_space *s, const dl_peel_rules *rules, int threads,
+            uint8_t *skip, int32_t *npeeled);
 
 /* Candidate offsets in the unit ball, shared by pass and repair: K points,
  * the first being the origin, sorted by radius. */

@@ -263,11 +263,12 @@ static int default_bar(const peeler *p, const uint8_t *touch, int threads,
     return rc;
 }
 
-int dl_peel(const dl_space *s, double thr, const uint8_t *skin, double far,
-            int threads, uint8_t *skip, int32_t *npeeled)
+int dl_peel(const dl_space *s, const dl_peel_rules *rules, int threads,
+            uint8_t *skip, int32_t *npeeled)
 {
     int32_t ns = dl_tri_nslots(s->tri);
-    peeler p = {s, skip, NULL, NULL, NULL, ns + 1, 0, 0, thr};
+    const uint8_t *skin = rules->skin;
+    peeler p = {s, skip, NULL, NULL, NULL, ns + 1, 0, 0, rules->bar};
     p.bvert = calloc((size_t)dl_tri_npoints(s->tri) + 1, 1);
     p.queued = calloc((size_t)ns + 1, 1);
     p.ring = malloc(((size_t)ns + 1) * sizeof *p.ring);
@@ -283,15 +284,15 @@ int dl_peel(const dl_space *s, double thr, const uint8_t *skin, double far,
         goto done;
     /* with snapped faces the tets the repair gave up are peeling's, deep
      * or not: they must not lower the bar */
-    if (p.thr < far)
-        p.thr = far;
+    if (p.thr < rules->floor)
+        p.thr = rules->floor;
     for (int32_t t = 0; t < ns; t++)
         if (touch[t])
             enqueue(&p, t);
     int32_t peeled = peel_closure(&p), k;
     memset(touch, 0, (size_t)ns + 1); /* from here: the shields */
     while ((k = mark_shields(&p, touch)) > 0 ||
-           (far > 0 && (k = mark_far_shields(&p, touch)) > 0)) {
+           (rules->far_shields && (k = mark_far_shields(&p, touch)) > 0)) {
         for (int32_t t = 0; t < ns; t++)
             if (touch[t]) {
                 touch[t] = 0;

@@ -1473,8 +1473,9 @@ static int32_t give_up(repair *r, double thr, int anywhere, double share)
     int32_t ns = dl_tri_nslots(w->sp.tri), old = r->nlost, peeled = 0;
     uint8_t *skip = anywhere ? NULL : calloc((size_t)ns + 1, 1);
     int rc = anywhere || skip != NULL ? DL_OK : DL_ENOMEM;
+    dl_peel_rules rules = {thr, thr, e->home != NULL, e->skin};
     if (rc == DL_OK && !anywhere)
-        rc = dl_peel(&w->sp, thr, e->skin, thr, e->threads, skip, &peeled);
+        rc = dl_peel(&w->sp, &rules, e->threads, skip, &peeled);
     int32_t kept = 0;
     for (int32_t s = 0; rc == DL_OK && !anywhere && s < ns; s++)
         kept += dl_space_kept(&w->sp, s);
