@@ -141,14 +141,28 @@ int dl_space_canonical(const dl_space *s, int32_t t)
     return v[best] < s->n;
 }
 
+static void order2(int32_t *x, int32_t *y)
+{
+    int32_t lo = *x < *y ? *x : *y, hi = *x < *y ? *y : *x;
+    *x = lo;
+    *y = hi;
+}
+
+/* A sorting network on locals: the repair names every tet it scores this
+ * way, and an insertion sort in v itself stalled on reloading the pairs it
+ * had just stored, on branches that were coin flips. */
 void dl_space_sort_tet(int32_t v[4])
 {
-    for (int i = 1; i < 4; i++)
-        for (int j = i; j > 0 && v[j - 1] > v[j]; j--) {
-            int32_t tmp = v[j];
-            v[j] = v[j - 1];
-            v[j - 1] = tmp;
-        }
+    int32_t a = v[0], b = v[1], c = v[2], d = v[3];
+    order2(&a, &b);
+    order2(&c, &d);
+    order2(&a, &c);
+    order2(&b, &d);
+    order2(&b, &c);
+    v[0] = a;
+    v[1] = b;
+    v[2] = c;
+    v[3] = d;
 }
 
 double dl_space_min_dihedral(const dl_space *s, int32_t t)
