@@ -1523,12 +1523,40 @@ static tuple *tuple_at(dl_tri *t, uint32_t mask, const int32_t v[4])
     }
 }
 
-static void sort_ids(int32_t *v, int n)
+static void order2(int32_t *x, int32_t *y)
 {
-    for (int i = 1; i < n; i++)
-        for (int j = i; j > 0 && v[j - 1] > v[j]; j--) {
-            int32_t x = v[j]; v[j] = v[j - 1]; v[j - 1] = x;
-        }
+    int32_t lo = *x < *y ? *x : *y, hi = *x < *y ? *y : *x;
+    *x = lo;
+    *y = hi;
+}
+
+/* Sorting networks on locals: the removals and the repair name every tet
+ * and face they look up this way, and an insertion sort in v itself
+ * stalled on reloading the pairs it had just stored, on branches that were
+ * coin flips. */
+void dl_tri_sort_tet(int32_t v[4])
+{
+    int32_t a = v[0], b = v[1], c = v[2], d = v[3];
+    order2(&a, &b);
+    order2(&c, &d);
+    order2(&a, &c);
+    order2(&b, &d);
+    order2(&b, &c);
+    v[0] = a;
+    v[1] = b;
+    v[2] = c;
+    v[3] = d;
+}
+
+static void sort3(int32_t v[3])
+{
+    int32_t a = v[0], b = v[1], c = v[2];
+    order2(&a, &b);
+    order2(&b, &c);
+    order2(&a, &b);
+    v[0] = a;
+    v[1] = b;
+    v[2] = c;
 }
 
 /* Marks s visited (stamp st); when its vertices are one of the tuples,
@@ -1541,7 +1569,7 @@ static int visit(dl_tri *t, uint32_t mask, uint32_t st, int32_t s)
     t->mark[s] = st;
     int32_t v[4];
     memcpy(v, t->tet + 4 * (size_t)s, sizeof v);
-    sort_ids(v, 4);
+    dl_tri_sort_tet(v);
     tuple *e = tuple_at(t, mask, v);
     if (e->val == TUPLE_FREE || t->rslot.a[e->val] >= 0)
         return 0;
@@ -1559,7 +1587,7 @@ static int32_t star_search(dl_tri *t, const int32_t v[4])
     for (int32_t k = 0; k < t->star.n; k++) {
         int32_t u[4];
         memcpy(u, t->tet + 4 * (size_t)t->star.a[k], sizeof u);
-        sort_ids(u, 4);
+        dl_tri_sort_tet(u);
         if (memcmp(u, v, sizeof u) == 0)
             return t->star.a[k];
     }
@@ -1627,7 +1655,7 @@ static int match_faces(dl_tri *t, int32_t nc, const int32_t *make)
             int32_t f[4];
             for (int j = 0; j < 3; j++)
                 f[j] = t->tet[4 * (size_t)s + DL_FACE[i][j]];
-            sort_ids(f, 3);
+            sort3(f);
             f[3] = 0;
             tuple *e = tuple_at(t, mask, f);
             memcpy(e->v, f, sizeof f);
@@ -1639,7 +1667,7 @@ static int match_faces(dl_tri *t, int32_t nc, const int32_t *make)
         int32_t f[4], w = -1;
         for (int j = 0; j < 3; j++)
             f[j] = make[4 * (k >> 2) + DL_FACE[k & 3][j]];
-        sort_ids(f, 3);
+        sort3(f);
         for (int tag = 0; tag < 2 && w < 0; tag++) {
             f[3] = tag;
             tuple *e = tuple_at(t, mask, f);

@@ -49,6 +49,11 @@ const int32_t *dl_tri_nbrs(const dl_tri *t); /* 4 * nslots entries */
 const double *dl_tri_xyz(const dl_tri *t);   /* 3 * npoints entries */
 int32_t dl_tri_vertex_tet(const dl_tri *t, int32_t v); /* a tet of v, or -1 */
 
+/* Sorts a tet's four vertex ids ascending: the name of the tet whatever
+ * rotation of it a slot holds, as copies of a triangulation that took
+ * different moves hold different ones. [fails: none] */
+void dl_tri_sort_tet(int32_t v[4]);
+
 /* Tets incident to v, into out (capacity cap); returns their count, or
  * -count if cap was too small (out then holds the first cap). Includes
  * infinite tets. [fails: none] */

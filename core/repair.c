@@ -593,7 +593,7 @@ static int record_move(const repair *r, worker *w, int npts,
         if (v != NULL) {
             int32_t *u = w->tup + 4 * (size_t)(w->ntup + nk++);
             memcpy(u, v, 4 * sizeof *u);
-            dl_space_sort_tet(u);
+            dl_tri_sort_tet(u);
         }
     }
     m->nk = nk;
@@ -1003,7 +1003,7 @@ static int collect_bad(repair *r, double thr)
         b = nb2;
         b[n].q = w->q[s];
         memcpy(b[n].v, tv + 4 * (size_t)s, sizeof b[n].v);
-        dl_space_sort_tet(b[n].v);
+        dl_tri_sort_tet(b[n].v);
         place_bad(r, &w->sp, &b[n]);
         b[n].tier = tier_of(r, b[n].q);
         n++;
@@ -1024,7 +1024,7 @@ static int32_t find_in(const dl_tri *t, const int32_t *star, int n,
     for (int k = 0; k < n; k++) {
         int32_t u[4];
         memcpy(u, tv + 4 * (size_t)star[k], sizeof u);
-        dl_space_sort_tet(u);
+        dl_tri_sort_tet(u);
         if (memcmp(u, v, sizeof u) == 0)
             return star[k];
     }
@@ -1450,7 +1450,7 @@ static void lose(repair *r, int32_t s, double q)
 {
     int32_t v[4];
     memcpy(v, dl_tri_tets(r->w[0].sp.tri) + 4 * (size_t)s, sizeof v);
-    dl_space_sort_tet(v);
+    dl_tri_sort_tet(v);
     r->w[0].q[s] = q;
     for (int k = 1; k < r->nw; k++) {
         int32_t m = find_tet(&r->w[k], v);

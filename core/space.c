@@ -141,30 +141,6 @@ int dl_space_canonical(const dl_space *s, int32_t t)
     return v[best] < s->n;
 }
 
-static void order2(int32_t *x, int32_t *y)
-{
-    int32_t lo = *x < *y ? *x : *y, hi = *x < *y ? *y : *x;
-    *x = lo;
-    *y = hi;
-}
-
-/* A sorting network on locals: the repair names every tet it scores this
- * way, and an insertion sort in v itself stalled on reloading the pairs it
- * had just stored, on branches that were coin flips. */
-void dl_space_sort_tet(int32_t v[4])
-{
-    int32_t a = v[0], b = v[1], c = v[2], d = v[3];
-    order2(&a, &b);
-    order2(&c, &d);
-    order2(&a, &c);
-    order2(&b, &d);
-    order2(&b, &c);
-    v[0] = a;
-    v[1] = b;
-    v[2] = c;
-    v[3] = d;
-}
-
 double dl_space_min_dihedral(const dl_space *s, int32_t t)
 {
     return dl_space_min_dihedral_of(s, dl_tri_tets(s->tri) + 4 * (size_t)t,
@@ -179,7 +155,7 @@ double dl_space_min_dihedral_of(const dl_space *s, const int32_t tv[4],
      * triangulation made by different moves hold different ones) */
     int32_t v[4];
     memcpy(v, tv, sizeof v);
-    dl_space_sort_tet(v);
+    dl_tri_sort_tet(v);
     const double *x = dl_tri_xyz(s->tri), *q[4];
     for (int k = 0; k < 4; k++)
         q[k] = v[k] == apex ? at : x + 3 * (size_t)v[k];
@@ -223,7 +199,7 @@ int dl_space_circumball(const dl_space *s, const int32_t v[4], double ctr[3],
 {
     int32_t u[4];
     memcpy(u, v, sizeof u);
-    dl_space_sort_tet(u);
+    dl_tri_sort_tet(u);
     const double *x = dl_tri_xyz(s->tri);
     return circumball(x + 3 * (size_t)u[0], x + 3 * (size_t)u[1],
                       x + 3 * (size_t)u[2], x + 3 * (size_t)u[3], ctr, r2);

@@ -61,10 +61,6 @@ int dl_space_kept(const dl_space *s, int32_t t);
  * tet. [fails: none] */
 int dl_space_canonical(const dl_space *s, int32_t t);
 
-/* Sorts a tet's four vertex ids ascending: the name of the tet whatever
- * rotation of it a slot holds, as copies of a triangulation that took
- * different moves hold different ones. [fails: none] */
-void dl_space_sort_tet(int32_t v[4]);
 
 /* Smallest dihedral angle (degrees) of live finite tet slot t, from the
  * current positions; the same bits whichever rotation of the tet the slot

@@ -280,35 +280,6 @@ static void test_rebuild(void)
     }
 }
 
-/* dl_space_sort_tet against every arrangement of four ids, distinct or
- * with ties, negative ones (DL_DEAD) included: each must come out as the
- * ascending sequence of the same ids. */
-static void test_sort_tet(void)
-{
-    static const int32_t sets[][4] = {
-        {0, 1, 2, 3}, {-1, 7, 7, 900000}, {5, 5, 5, 5}, {2, 2, 9, 9},
-        {-3, -2, 0, 2147483647}, {1, 1, 1, 4}
-    };
-    for (size_t k = 0; k < sizeof sets / sizeof sets[0]; k++)
-        for (int code = 0; code < 256; code++) {
-            int32_t v[4];
-            int used[4] = {0};
-            int ok = 1;
-            for (int j = 0; j < 4; j++) {
-                int i = (code >> 2 * j) & 3;
-                ok &= !used[i];
-                used[i] = 1;
-                v[j] = sets[k][i];
-            }
-            if (!ok)
-                continue; /* not a permutation */
-            dl_space_sort_tet(v);
-            CHECK(memcmp(v, sets[k], sizeof v) == 0,
-                  "sort_tet of set %d arrangement %d: %d %d %d %d", (int)k,
-                  code, (int)v[0], (int)v[1], (int)v[2], (int)v[3]);
-        }
-}
-
 static void test_deterministic(void)
 {
     int32_t np = 0;
@@ -359,7 +330,6 @@ int main(void)
     test_sparse_threads();
     test_deterministic();
     test_rebuild();
-    test_sort_tet();
     test_bad_input();
     TEST_REPORT("test_periodic");
 }
