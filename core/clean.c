@@ -135,7 +135,8 @@ static int hilbert_copy(const double *xyz, int32_t np, int threads,
 {
     *out = malloc((size_t)np * 3 * sizeof **out);
     *perm = malloc((size_t)np * sizeof **perm);
-    if (*out == NULL || *perm == NULL || dl_order_hilbert(xyz, np, threads, *perm)) {
+    if (*out == NULL || *perm == NULL ||
+        dl_order_hilbert(xyz, np, threads, *perm) != DL_OK) {
         free(*out);
         free(*perm);
         *out = NULL;
