@@ -1548,7 +1548,7 @@ void dl_tri_sort_tet(int32_t v[4])
     v[3] = d;
 }
 
-static void sort3(int32_t v[3])
+void dl_tri_sort_face(int32_t v[3])
 {
     int32_t a = v[0], b = v[1], c = v[2];
     order2(&a, &b);
@@ -1655,7 +1655,7 @@ static int match_faces(dl_tri *t, int32_t nc, const int32_t *make)
             int32_t f[4];
             for (int j = 0; j < 3; j++)
                 f[j] = t->tet[4 * (size_t)s + DL_FACE[i][j]];
-            sort3(f);
+            dl_tri_sort_face(f);
             f[3] = 0;
             tuple *e = tuple_at(t, mask, f);
             memcpy(e->v, f, sizeof f);
@@ -1667,7 +1667,7 @@ static int match_faces(dl_tri *t, int32_t nc, const int32_t *make)
         int32_t f[4], w = -1;
         for (int j = 0; j < 3; j++)
             f[j] = make[4 * (k >> 2) + DL_FACE[k & 3][j]];
-        sort3(f);
+        dl_tri_sort_face(f);
         for (int tag = 0; tag < 2 && w < 0; tag++) {
             f[3] = tag;
             tuple *e = tuple_at(t, mask, f);

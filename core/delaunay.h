@@ -54,6 +54,9 @@ int32_t dl_tri_vertex_tet(const dl_tri *t, int32_t v); /* a tet of v, or -1 */
  * different moves hold different ones. [fails: none] */
 void dl_tri_sort_tet(int32_t v[4]);
 
+/* The same for a face's three ids. [fails: none] */
+void dl_tri_sort_face(int32_t v[3]);
+
 /* Tets incident to v, into out (capacity cap); returns their count, or
  * -count if cap was too small (out then holds the first cap). Includes
  * infinite tets. [fails: none] */

@@ -16,10 +16,8 @@
 
 #include "bigmem.h"
 #include "engine_internal.h"
+#include "torus.h"
 
-/* Tube radius as a fraction of the circle's radius: a candidate closer than
- * TAU * Y to the circle of qrs is forbidden. Measured (BENCHMARKS.md). */
-#define TAU 0.3
 #define MAX_STAR 512
 #define MAX_TRI 2048
 
@@ -341,51 +339,6 @@ static int colour_points(const dl_engine *e, const graph *g, int32_t *col,
 
 /* ---------- placing one point ---------- */
 
-typedef struct circle {
-    double c[3], n[3], r; /* centre, unit normal, radius */
-} circle;
-
-static int circumcircle(const double *a, const double *b, const double *c,
-                        circle *out)
-{
-    double u[3], v[3], w[3];
-    for (int j = 0; j < 3; j++) {
-        u[j] = a[j] - c[j];
-        v[j] = b[j] - c[j];
-    }
-    w[0] = u[1] * v[2] - u[2] * v[1];
-    w[1] = u[2] * v[0] - u[0] * v[2];
-    w[2] = u[0] * v[1] - u[1] * v[0];
-    double ww = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
-    if (!(ww > 0))
-        return 0;
-    double uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-    double vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-    double s[3];
-    for (int j = 0; j < 3; j++)
-        s[j] = uu * v[j] - vv * u[j];
-    double x[3] = {s[1] * w[2] - s[2] * w[1], s[2] * w[0] - s[0] * w[2],
-                   s[0] * w[1] - s[1] * w[0]};
-    double nw = sqrt(ww);
-    for (int j = 0; j < 3; j++) {
-        out->c[j] = c[j] + x[j] / (2 * ww);
-        out->n[j] = w[j] / nw;
-    }
-    out->r = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]) / (2 * ww);
-    return 1;
-}
-
-/* Distance from x to the circle, divided by its radius. */
-static double circle_clearance(const circle *k, const double *x)
-{
-    double d[3] = {x[0] - k->c[0], x[1] - k->c[1], x[2] - k->c[2]};
-    double h = d[0] * k->n[0] + d[1] * k->n[1] + d[2] * k->n[2];
-    double q[3] = {d[0] - h * k->n[0], d[1] - h * k->n[1],
-                   d[2] - h * k->n[2]};
-    double rr = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]) - k->r;
-    return sqrt(h * h + rr * rr) / k->r;
-}
-
 typedef struct pass_ctx {
     dl_engine *e;
     const dl_stars *st;
@@ -411,12 +364,9 @@ static int corner(const pass_ctx *c, int32_t p, int32_t v, double x[3])
 }
 
 static int add_triangle(const double *A, const double *B, const double *D,
-                        const double *pp, double reach, circle *out)
+                        const double *pp, double reach, dl_circle *out)
 {
-    if (!circumcircle(A, B, D, out))
-        return 0;
-    /* the tube can only matter when it reaches the impact ball */
-    return circle_clearance(out, pp) * out->r < TAU * out->r + reach;
+    return dl_circle_of(A, B, D, out) && dl_circle_reaches(out, pp, reach);
 }
 
 /* The triangles around p whose tubes meet p's impact ball. For each star
@@ -424,7 +374,7 @@ static int add_triangle(const double *A, const double *B, const double *D,
  * do not lie on the link. Each corner's position is found once per tet,
  * not once per triangle. */
 static int gather_tori(const pass_ctx *c, int32_t p, double reach,
-                       circle *tri)
+                       dl_circle *tri)
 {
     const dl_tri *t = c->e->sp.tri;
     const int32_t *tv = dl_tri_tets(t), *nb = dl_tri_nbrs(t);
@@ -468,7 +418,7 @@ static void place_point(void *arg, int32_t k)
     dl_engine *e = c->e;
     int32_t p = c->members[k];
     double reach = dl_engine_reach(e, p);
-    circle tri[MAX_TRI];
+    dl_circle tri[MAX_TRI];
     int nt = gather_tori(c, p, reach, tri);
     const double *pp = dl_engine_home(e, p);
     double rot[9];
@@ -481,7 +431,7 @@ static void place_point(void *arg, int32_t k)
             continue;
         double score = INFINITY;
         for (int q = 0; q < nt && score > best; q++) {
-            double s = circle_clearance(&tri[q], x);
+            double s = dl_circle_clearance(&tri[q], x);
             if (s < score)
                 score = s;
         }
@@ -489,7 +439,7 @@ static void place_point(void *arg, int32_t k)
             best = score;
             memcpy(bx, x, sizeof bx);
         }
-        if (m == 0 && best >= TAU)
+        if (m == 0 && best >= DL_TORUS_TAU)
             break; /* p is clear of every tube: it stays */
     }
     memcpy(e->cur + 3 * (size_t)p, bx, sizeof bx);

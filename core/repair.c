@@ -6,7 +6,10 @@
  * that filled the hole p left and those p' then conflicted with. Only moves
  * that raise that local minimum are kept, so the global minimum never goes
  * down. Candidates lie in the ball of radius phi N(p) around p's ORIGINAL
- * position, so repeated moves never drift past the impact bound. When no
+ * position, so repeated moves never drift past the impact bound; they are
+ * tried farthest first from the tori of the triangles around the hole p
+ * left (the pass's forbidden regions), as a move stops at the first
+ * candidate that reaches its aim. When no
  * single move helps any more, the worst tets try pairs of their vertices
  * moved together, scored the same way (at 100k points that lifted the
  * stalled worst tet by about 2 degrees).
@@ -32,6 +35,7 @@
 
 #include "bigmem.h"
 #include "engine_internal.h"
+#include "torus.h"
 
 #define REPAIR_CAND 24   /* candidates tried per vertex per attempt */
 #define REPAIR_ROUNDS 1000
@@ -80,6 +84,8 @@
 #define LOST_Q 91.0      /* cached quality of a tet handed to peeling: no
                           * move may destroy it (90 and up: not the
                           * repair's) */
+#define REPAIR_CIRCLES 256 /* a hole with more circles near its point keeps
+                          * the candidates in their own order */
 #define REPAIR_COPIES 4  /* at most this many threads, each with a copy of
                           * the triangulation (300 MB at 1M points) */
 
@@ -778,6 +784,98 @@ static int keep_move(const repair *r, worker *w, int rc, int npts,
     return 1;
 }
 
+/* Is x near home, and not near a periodic copy of it? Within half a box
+ * on every axis. The holes a point's copies leave in the margin are not
+ * the same in every copy of the triangulation: the outer layer of the
+ * margin, which no kept tet reaches, is triangulated as the moves left it,
+ * and its flat faces have huge circles, whose tubes reach everywhere. */
+static int near_home(const dl_space *s, const double *x, const double *home)
+{
+    for (int a = 0; s->periodic && a < 3; a++)
+        if (!(fabs(x[a] - home[a]) < 0.5 * s->box[a]))
+            return 0;
+    return 1;
+}
+
+/* The circles of the triangles in the hole point i left (its link, and the
+ * faces between the tets that fill it) whose tubes reach i's candidates:
+ * the forbidden regions of the pass, around the point's new neighbours.
+ * Each triangle once. 0 when there are more than cap: the order of the
+ * hole's tets differs between copies, and a cut would keep different
+ * circles. */
+static int hole_circles(const repair *r, const worker *w, int32_t i,
+                        dl_circle *out, int cap)
+{
+    const dl_tri *t = w->sp.tri;
+    const int32_t *tv = dl_tri_tets(t), *nb = dl_tri_nbrs(t);
+    const double *xyz = dl_tri_xyz(t), *home = dl_engine_home(r->e, i);
+    double reach = dl_engine_reach(r->e, i);
+    int n = 0;
+    for (int32_t k = 0; k < w->nhole; k++) {
+        int32_t h = w->hole[k].slot;
+        for (int f = 0; f < 4; f++) {
+            int32_t o = nb[4 * (size_t)h + f] >> 2;
+            if (dl_tri_fresh(t, o) && o < h)
+                continue; /* inside the hole: seen from its other tet */
+            /* corners by id, so that every copy of the triangulation
+             * computes the circle to the same bits */
+            int32_t v[3];
+            for (int j = 0; j < 3; j++)
+                v[j] = tv[4 * (size_t)h + DL_FACE[f][j]];
+            dl_tri_sort_face(v);
+            if (v[0] < 0)
+                continue; /* the infinite vertex */
+            const double *p[3];
+            int far = 0;
+            for (int j = 0; j < 3; j++) {
+                p[j] = xyz + 3 * (size_t)v[j];
+                far |= !near_home(&w->sp, p[j], home);
+            }
+            dl_circle c;
+            if (far || !dl_circle_of(p[0], p[1], p[2], &c) ||
+                !dl_circle_reaches(&c, home, reach))
+                continue;
+            if (n == cap)
+                return 0;
+            out[n++] = c;
+        }
+    }
+    return n;
+}
+
+/* The admissible candidates of point i under rotation rot (every step-th),
+ * written to x in the order they are to be tried: farthest from the
+ * circles first, as the pass would rank them, ties in candidate order. A
+ * move stops at the first candidate that reaches its aim, and the tubes
+ * are where slivers form, so the winner comes sooner (a 100k jittered
+ * periodic set at a target of 18 degrees: 5.3 s of repair instead of
+ * 7.2). Returns their number. */
+static int order_candidates(const repair *r, int32_t i, const double rot[9],
+                            int step, const dl_circle *c, int nc,
+                            double x[DL_NCAND][3])
+{
+    double y[DL_NCAND][3], score[DL_NCAND];
+    int by[DL_NCAND], n = 0;
+    for (int j = 1; j < DL_NCAND; j += step) {
+        dl_engine_candidate(r->e, i, rot, r->cand[j], y[n]);
+        if (!dl_engine_admissible(r->e, y[n]))
+            continue;
+        score[n] = INFINITY;
+        for (int q = 0; q < nc; q++)
+            score[n] = fmin(score[n], dl_circle_clearance(&c[q], y[n]));
+        /* insertion, after every candidate scoring as high */
+        int at = n;
+        while (at > 0 && score[by[at - 1]] < score[n]) {
+            by[at] = by[at - 1];
+            at--;
+        }
+        by[at] = n++;
+    }
+    for (int k = 0; k < n; k++)
+        memcpy(x[k], y[by[k]], sizeof x[k]);
+    return n;
+}
+
 /* Not a corner of a box, where every candidate is the point itself. */
 static int movable(const dl_engine *e, int32_t i)
 {
@@ -806,17 +904,16 @@ static int improve_point(const repair *r, worker *w, const int32_t k[3],
         return 0;
     int nrot = effort > 0 ? effort : 1;
     int step = effort > 0 ? 1 : DL_NCAND / REPAIR_CAND;
+    dl_circle circ[REPAIR_CIRCLES];
+    int nc = hole_circles(r, w, i, circ, REPAIR_CIRCLES);
     for (int rot_k = 0; rot_k < nrot && best < thr; rot_k++) {
-        double rot[9];
+        double rot[9], x[DL_NCAND][3];
         dl_candidate_rotation(e->opt->seed + 7919u * (uint64_t)r->round +
                                   104729u * (uint64_t)rot_k,
                               i, rot);
-        for (int j = 1; j < DL_NCAND && best < thr; j += step) {
-            double x[3];
-            dl_engine_candidate(e, i, rot, r->cand[j], x);
-            if (!dl_engine_admissible(e, x))
-                continue;
-            rc = try_candidate(r, w, k, from, i, x, hints, &best, bx);
+        int nx = order_candidates(r, i, rot, step, circ, nc, x);
+        for (int j = 0; j < nx && best < thr; j++) {
+            rc = try_candidate(r, w, k, from, i, x[j], hints, &best, bx);
             if (rc == DL_ENOMEM || rc == DL_EINTERNAL) {
                 dl_tri_rollback(s->tri);
                 w->err = rc;

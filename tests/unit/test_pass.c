@@ -1,13 +1,19 @@
-/* test_pass.c: the pass's colour classes. The pass places a class's points
- * in parallel, and its result may not depend on the thread count: that
- * holds only if no two points of a class share a tet or a neighbour. The
- * oracle is the greedy colouring in index order of that graph, built here
- * from the tets' edges (not from stars), for bounded and periodic sets. */
+/* test_pass.c: the pass's colour classes and its tori. The pass places a
+ * class's points in parallel, and its result may not depend on the thread
+ * count: that holds only if no two points of a class share a tet or a
+ * neighbour. The oracle is the greedy colouring in index order of that
+ * graph, built here from the tets' edges (not from stars), for bounded and
+ * periodic sets. The circles of torus.h, which the pass and the repair
+ * rank candidates by, are checked against what defines them: a centre
+ * equidistant from the corners in their plane, and distances to points
+ * placed at known distances from the circle. */
+#include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "engine_internal.h"
+#include "torus.h"
 #include "testhelp.h"
 
 static uint64_t rng = 0x9e3779b97f4a7c15ull;
@@ -118,8 +124,86 @@ static void check_colours(const char *name, const double *xyz, int32_t n,
     dl_space_free(&e.sp);
 }
 
+
+static double dist(const double *a, const double *b)
+{
+    return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+/* x = c + s u + h n: s along the in-plane unit vector u, h along n. */
+static void at(const dl_circle *k, const double *u, double s, double h,
+               double x[3])
+{
+    for (int j = 0; j < 3; j++)
+        x[j] = k->c[j] + s * u[j] + h * k->n[j];
+}
+
+/* Random triangles at random scales: the circle through their corners,
+ * and the clearance of points at known distances from it. */
+static void check_circles(void)
+{
+    int bad_def = 0, bad_perm = 0, bad_clear = 0, bad_reach = 0;
+    for (int trial = 0; trial < 2000; trial++) {
+        double scale = pow(10.0, 6 * urand() - 3), p[3][3];
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++)
+                p[i][j] = scale * (urand() - 0.5) + 5 * scale;
+        dl_circle k, kp;
+        if (!dl_circle_of(p[0], p[1], p[2], &k)) {
+            bad_def++;
+            continue;
+        }
+        double tol = 1e-9 * k.r;
+        double nn = sqrt(k.n[0] * k.n[0] + k.n[1] * k.n[1] + k.n[2] * k.n[2]);
+        for (int i = 0; i < 3; i++) {
+            double d[3] = {p[i][0] - k.c[0], p[i][1] - k.c[1],
+                           p[i][2] - k.c[2]};
+            if (fabs(dist(p[i], k.c) - k.r) > tol ||
+                fabs(d[0] * k.n[0] + d[1] * k.n[1] + d[2] * k.n[2]) > tol)
+                bad_def++;
+            if (!(dl_circle_clearance(&k, p[i]) < 1e-6))
+                bad_clear++; /* the corners lie on the circle */
+        }
+        if (fabs(nn - 1) > 1e-12)
+            bad_def++;
+        if (!dl_circle_of(p[2], p[0], p[1], &kp) ||
+            fabs(kp.r - k.r) > tol || dist(kp.c, k.c) > tol)
+            bad_perm++;
+        /* u: in the plane, towards corner 0 */
+        double u[3];
+        for (int j = 0; j < 3; j++)
+            u[j] = (p[0][j] - k.c[j]) / k.r;
+        double h = (urand() * 2 - 1) * k.r, s = urand() * 3 * k.r, x[3];
+        at(&k, u, s, h, x);
+        double want = sqrt(h * h + (s - k.r) * (s - k.r)) / k.r;
+        if (fabs(dl_circle_clearance(&k, x) - want) > 1e-9 * (1 + want))
+            bad_clear++;
+        at(&k, u, 0, 0, x);
+        if (fabs(dl_circle_clearance(&k, x) - 1) > 1e-9)
+            bad_clear++; /* the centre: one radius from every point */
+        /* a ball around a point d beyond the circle, in its plane */
+        double d = urand() * k.r, reach = urand() * k.r;
+        at(&k, u, k.r + d, 0, x);
+        double gap = d - (DL_TORUS_TAU * k.r + reach);
+        if (fabs(gap) > 1e-6 * k.r &&
+            dl_circle_reaches(&k, x, reach) != (gap < 0))
+            bad_reach++;
+    }
+    CHECK(bad_def == 0, "%d circles not through their corners", bad_def);
+    CHECK(bad_perm == 0, "%d circles changed with the corners' order",
+          bad_perm);
+    CHECK(bad_clear == 0, "%d clearances off", bad_clear);
+    CHECK(bad_reach == 0, "%d reach tests wrong", bad_reach);
+    double a[3] = {0, 0, 0}, b[3] = {1, 1, 1}, c[3] = {2, 2, 2};
+    dl_circle k;
+    CHECK(dl_circle_of(a, b, c, &k) == 0, "collinear corners have a circle");
+    CHECK(dl_circle_of(a, a, c, &k) == 0, "a doubled corner has a circle");
+}
+
 int main(void)
 {
+    check_circles();
     int32_t n = test_fast() ? 2000 : 6000;
     double *xyz = malloc((size_t)n * 3 * sizeof *xyz);
     for (int32_t i = 0; i < 3 * n; i++)
