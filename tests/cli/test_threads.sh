@@ -90,5 +90,18 @@ if [ -x "$TSAN" ]; then
     mesh "$tmp/bigt.json" | cmp -s - "$tmp/ref"
     check "70k builds: the ThreadSanitizer build gives the same bits" $?
 fi
+# a periodic repair long enough for the copies of the triangulation to part
+# in the outer layer of the margin, which no zone guards: the candidates'
+# order may not read it (circles of the flat faces there, whose tubes reach
+# everywhere, made 1 and 2 threads part on this set)
+"$BIN" gen jittered 100000 --periodic --seed 5 -o "$tmp/pbig.json"
+for t in 1 2; do
+    "$BIN" clean "$tmp/pbig.json" -o "$tmp/pbig$t.json" --target-dihedral 18 \
+        --time-limit 0 --threads $t --quiet
+    check "100k periodic: clean with $t threads" $?
+done
+mesh "$tmp/pbig1.json" >"$tmp/ref"
+mesh "$tmp/pbig2.json" | cmp -s - "$tmp/ref"
+check "100k periodic: 2 threads give the bits of 1 thread" $?
 echo "test_threads: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -473,11 +473,13 @@ static void test_default_target(void)
 
 /* A target this set reaches only with pair moves (two vertices of a tet
  * moved at once, the repair's last resort in stalled rounds): the oracles
- * and the thread check then cover them. */
+ * and the thread check then cover them. (Since the candidates are tried in
+ * the tori's order the set stalls at 21.68 degrees with a target of 22,
+ * and reaches 21.5 with one pair move.) */
 static void test_pair_moves(void)
 {
     dl_result a;
-    if (judge_run(6000, 3, 22, "target", "pair moves", &a)) {
+    if (judge_run(6000, 3, 21.5, "target", "pair moves", &a)) {
         CHECK(a.repair_pairs > 0, "pair moves: none made");
         dl_result_free(&a);
     }
