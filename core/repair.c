@@ -846,10 +846,12 @@ static int hole_circles(const repair *r, const worker *w, int32_t i,
 /* The admissible candidates of point i under rotation rot (every step-th),
  * written to x in the order they are to be tried: farthest from the
  * circles first, as the pass would rank them, ties in candidate order. A
- * move stops at the first candidate that reaches its aim, and the tubes
- * are where slivers form, so the winner comes sooner (a 100k jittered
- * periodic set at a target of 18 degrees: 5.3 s of repair instead of
- * 7.2). Returns their number. */
+ * move stops at the first candidate that reaches its aim, so the order
+ * picks the winner among those that would: one clear of the tubes, where
+ * slivers form, lifts more around it, and the bands climb faster (a 100k
+ * jittered periodic set: 19.16 degrees in a 20 s limit instead of 17.78
+ * and 18.02, at the same number of moves a second). Returns their
+ * number. */
 static int order_candidates(const repair *r, int32_t i, const double rot[9],
                             int step, const dl_circle *c, int nc,
                             double x[DL_NCAND][3])
