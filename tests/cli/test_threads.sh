@@ -24,13 +24,14 @@ mesh() {
 # depended on which rotation of it a copy holds made 1 and 2 threads part
 # here); bounded: the default target without snapping, with the skin, and
 # with snapping (the default: the climb, the rounds at the bar, the
-# hand-over to peeling), smaller and without a time limit, which the
-# ThreadSanitizer build would reach
+# hand-over to peeling), smaller. None has a time limit: the
+# ThreadSanitizer build, ten times slower, would reach it (set b did, in
+# 60 s), and a run cut by the clock depends on the clock
 "$BIN" gen jittered 6000 --periodic --seed 3 -o "$tmp/p.json"
 "$BIN" gen jittered 6000 --seed 3 -o "$tmp/b.json"
 "$BIN" gen jittered 2000 --seed 3 -o "$tmp/s.json"
-opt_p="--target-dihedral 22"
-opt_b="--target-dihedral 0 --no-snap-box"
+opt_p="--target-dihedral 22 --time-limit 0"
+opt_b="--target-dihedral 0 --no-snap-box --time-limit 0"
 opt_s="--time-limit 0"
 for set in p b s; do
     eval opt=\$opt_$set
