@@ -429,11 +429,15 @@ static void place_point(void *arg, int32_t k)
         dl_engine_candidate(e, p, rot, c->cand[m], x);
         if (!dl_engine_admissible(e, x))
             continue;
-        double score = INFINITY;
-        for (int q = 0; q < nt && score > best; q++) {
-            double s = dl_circle_clearance(&tri[q], x);
-            if (s < score)
-                score = s;
+        int at;
+        double score = dl_circles_clearance(tri, nt, x, best, &at);
+        if (score <= best && at > 0) {
+            /* the tube that ruled x out likely rules out the next
+             * candidate, a neighbour: it goes first (a winner meets every
+             * tube, so its score is the same bits in any order) */
+            dl_circle first = tri[at];
+            tri[at] = tri[0];
+            tri[0] = first;
         }
         if (score > best) {
             best = score;

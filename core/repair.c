@@ -135,6 +135,8 @@ typedef struct worker {
         double q;
     } *hole;         /* and the live tets it created so far, with quality */
     int32_t nhole, caphole;
+    int32_t killer;  /* the face (4s+i) whose new tet ruled out the last
+                      * probed candidate of this move, or -1 */
     int err;
 } worker;
 
@@ -628,6 +630,7 @@ static int open_hole(const repair *r, worker *w)
     const int32_t *c = dl_tri_created(t), *tv = dl_tri_tets(t);
     w->hole_lo = killed_min(w);
     w->nhole = 0;
+    w->killer = -1;
     for (int32_t k = 0; k < dl_tri_ncreated(t); k++) {
         if (tv[4 * (size_t)c[k]] == DL_DEAD)
             continue;
@@ -694,14 +697,26 @@ static int probe_loses(const repair *r, worker *w, int32_t i,
     for (int32_t k = 0; k < w->nhole; k++)
         if (w->hole[k].q <= bar && !dl_tri_probe_hit(t, w->hole[k].slot))
             return 1;
-    for (int k = 0; k < m; k++) {
-        int32_t nf;
-        const int32_t *f = dl_tri_probe_faces(t, k, &nf);
-        for (int32_t j = 0; j < nf; j++)
-            if ((!hull || skin_known(r->e, s, f[j], ids[k])) &&
-                new_tet_quality(r->e, s, f[j], ids[k], at + 3 * k) <= bar)
-                return 1;
-    }
+    /* The new tets are tried until one is no better than bar, 13 of them
+     * a probe on average (a 100k periodic repair) when in slot order. The
+     * candidates of a move lie close together, so the face whose tet
+     * ruled out the last one often rules out this one: it goes first. The
+     * order changes no answer, only how soon it comes. */
+    for (int pass = w->killer >= 0 ? 0 : 1; pass < 2; pass++)
+        for (int k = 0; k < m; k++) {
+            int32_t nf;
+            const int32_t *f = dl_tri_probe_faces(t, k, &nf);
+            for (int32_t j = 0; j < nf; j++) {
+                if (pass == 0 ? f[j] != w->killer : f[j] == w->killer)
+                    continue;
+                if ((!hull || skin_known(r->e, s, f[j], ids[k])) &&
+                    new_tet_quality(r->e, s, f[j], ids[k], at + 3 * k) <=
+                        bar) {
+                    w->killer = f[j];
+                    return 1;
+                }
+            }
+        }
     return 0;
 }
 
@@ -857,14 +872,12 @@ static int order_candidates(const repair *r, int32_t i, const double rot[9],
                             double x[DL_NCAND][3])
 {
     double y[DL_NCAND][3], score[DL_NCAND];
-    int by[DL_NCAND], n = 0;
+    int by[DL_NCAND], n = 0, hit;
     for (int j = 1; j < DL_NCAND; j += step) {
         dl_engine_candidate(r->e, i, rot, r->cand[j], y[n]);
         if (!dl_engine_admissible(r->e, y[n]))
             continue;
-        score[n] = INFINITY;
-        for (int q = 0; q < nc; q++)
-            score[n] = fmin(score[n], dl_circle_clearance(&c[q], y[n]));
+        score[n] = dl_circles_clearance(c, nc, y[n], -INFINITY, &hit);
         /* insertion, after every candidate scoring as high */
         int at = n;
         while (at > 0 && score[by[at - 1]] < score[n]) {
@@ -1425,26 +1438,45 @@ static int run_round(repair *r, double thr, int effort, int32_t *moves)
     return rc;
 }
 
-/* How far the tets below thr fall short of it, in all; with worst != NULL
- * also the worst tet (one pass over the slots for both). The sum is taken
- * in fixed point (2^-24 degree), so that it does not depend on the order
- * of the slots, which differs with the thread count. */
-static double shortfall(const repair *r, double thr, double *worst)
+/* One half of the slots for shortfall: its sum and its worst tet. */
+typedef struct short_job {
+    const repair *r;
+    double thr;
+    int64_t d[2];
+    double m[2];
+} short_job;
+
+static void short_task(void *arg, int32_t k)
 {
-    const worker *w = &r->w[0];
-    const dl_tri *t = w->sp.tri;
-    const int32_t *tv = dl_tri_tets(t);
+    short_job *j = arg;
+    const worker *w = &j->r->w[0];
+    const int32_t *tv = dl_tri_tets(w->sp.tri);
+    int32_t lo, hi;
+    dl_half(dl_tri_nslots(w->sp.tri), k, &lo, &hi);
     int64_t d = 0;
     double m = 90;
-    for (int32_t s = 0; s < dl_tri_nslots(t); s++)
+    for (int32_t s = lo; s < hi; s++)
         if (tv[4 * (size_t)s] != DL_DEAD) {
             double q = w->q[s];
             m = q < m ? q : m;
-            d += q < thr ? (int64_t)((thr - q) * 0x1p24) : 0;
+            d += q < j->thr ? (int64_t)((j->thr - q) * 0x1p24) : 0;
         }
+    j->d[k] = d;
+    j->m[k] = m;
+}
+
+/* How far the tets below thr fall short of it, in all; with worst != NULL
+ * also the worst tet (one pass over the slots for both, in two halves: a
+ * 1M repair scanned its 8M slots a dozen times, 0.35 s on one thread).
+ * The sum is taken in fixed point (2^-24 degree), so that it does not
+ * depend on the order of the slots, which differs with the thread count. */
+static double shortfall(const repair *r, double thr, double *worst)
+{
+    short_job j = {r, thr, {0, 0}, {90, 90}};
+    dl_parallel_halves(r->e->threads, short_task, &j);
     if (worst != NULL)
-        *worst = m;
-    return (double)d * 0x1p-24;
+        *worst = fmin(j.m[0], j.m[1]);
+    return (double)(j.d[0] + j.d[1]) * 0x1p-24;
 }
 
 /* ---------- the driver ---------- */

@@ -63,6 +63,26 @@ static inline double dl_circle_clearance(const dl_circle *k, const double *x)
     return sqrt(h * h + rr * rr) / k->r;
 }
 
+/* The least clearance of x from the circles c[0..n), or, once it falls to
+ * floor or below, the first value that did; *at receives the index of the
+ * circle that gave the answer's last fall (-1 for none). A min, so a full
+ * scan gives the same bits in any order of the circles. */
+static inline double dl_circles_clearance(const dl_circle *c, int n,
+                                          const double *x, double floor,
+                                          int *at)
+{
+    double score = INFINITY;
+    *at = -1;
+    for (int q = 0; q < n && score > floor; q++) {
+        double s = dl_circle_clearance(&c[q], x);
+        if (s < score) {
+            score = s;
+            *at = q;
+        }
+    }
+    return score;
+}
+
 /* Can the tube around k meet the ball of radius reach around x? Only then
  * can it matter for a point whose candidates lie in that ball. */
 static inline int dl_circle_reaches(const dl_circle *k, const double *x,
