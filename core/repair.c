@@ -168,6 +168,11 @@ typedef struct repair {
     uint32_t epoch;  /* counts the colours and sweeps */
     uint32_t *moved; /* per point: epoch << 3 | worker, of its last move */
     int32_t nlost;   /* bounded: tets given up to peeling */
+    double *climb_pos; /* snapped faces: the positions when the climb
+                        * ended (3n), its skin and the worst tet outside
+                        * that skin */
+    uint8_t *climb_skin;
+    double climb_worst;
 } repair;
 
 /* ---------- blocks and zones ---------- */
@@ -1663,8 +1668,14 @@ static double band_top(const dl_engine *e, double worst)
 static int end_climb(repair *r)
 {
     dl_engine *e = r->e;
+    shortfall(r, 0, &r->climb_worst);
+    if (r->climb_pos == NULL &&
+        (r->climb_pos = malloc((size_t)e->n * 3 * sizeof *e->cur)) == NULL)
+        return DL_ENOMEM;
+    memcpy(r->climb_pos, e->cur, (size_t)e->n * 3 * sizeof *e->cur);
     e->skin_hull = 0;
-    free(e->skin);
+    free(r->climb_skin);
+    r->climb_skin = e->skin;
     e->skin = NULL;
     int rc = mark_skin(e, DL_SLIVER_DIHEDRAL);
     for (int k = 0; rc == DL_OK && k < r->nw; k++)
@@ -1694,6 +1705,62 @@ static int lose_stuck(repair *r, double worst, int stalled, int *rc)
     if (gone < 0)
         *rc = DL_ENOMEM;
     return gone > 0;
+}
+
+/* Half k of the slots for worst_outside_skin. */
+typedef struct worst_job {
+    const dl_engine *e;
+    double m[2];
+} worst_job;
+
+static void worst_task(void *arg, int32_t k)
+{
+    worst_job *j = arg;
+    const dl_engine *e = j->e;
+    int32_t lo, hi;
+    dl_half(dl_tri_nslots(e->sp.tri), k, &lo, &hi);
+    double m = 90;
+    for (int32_t s = lo; s < hi; s++)
+        if (dl_space_kept(&e->sp, s) &&
+            !(e->skin != NULL && in_skin(e, &e->sp, s)))
+            m = fmin(m, dl_space_min_dihedral(&e->sp, s));
+    j->m[k] = m;
+}
+
+/* The worst kept tet outside the skin, from the positions. */
+static double worst_outside_skin(const dl_engine *e)
+{
+    worst_job j = {e, {90, 90}};
+    dl_parallel_halves(e->threads, worst_task, &j);
+    return fmin(j.m[0], j.m[1]);
+}
+
+/* The time limit fell after the climb, in the rounds at the bar. Those
+ * rounds take back the tets at the faces that the climb left to peeling,
+ * and to mend one a move may make a tet inside almost as bad, which
+ * peeling cannot reach; stopped midway they leave both. So the climb's
+ * skin goes back to peeling, as if the limit had ended the climb, and
+ * when the worst tet outside it is worse than when the climb ended, the
+ * points go back to where they were then (a rebuild): more time must not
+ * give a worse mesh. Before this, a 10k jittered cube came out at 12.97
+ * degrees with a limit of 0.4 s (in the climb) but at 6.93 with 1 s and
+ * 9.60 with 4 s, and a 1M cube whose climb ended 3 s before the default
+ * limit at 3.54 degrees, with 244 tets peeled. Runs after workers_free.
+ * Sets e->repair_worst. [fails: oom|geom|range] */
+static int climb_back(repair *r)
+{
+    dl_engine *e = r->e;
+    e->skin_hull = 1;
+    free(e->skin);
+    e->skin = r->climb_skin;
+    r->climb_skin = NULL;
+    e->repair_worst = worst_outside_skin(e);
+    if (e->repair_worst >= r->climb_worst)
+        return DL_OK;
+    /* the same points give the same tets, and so climb_worst again */
+    memcpy(e->cur, r->climb_pos, (size_t)e->n * 3 * sizeof *e->cur);
+    e->repair_worst = r->climb_worst;
+    return dl_space_rebuild(&e->sp, e->cur, e->opt->seed, e->err);
 }
 
 /* Stalled rounds before the repair stops, with the worst tet at worst. */
@@ -1789,6 +1856,13 @@ int dl_repair_run(dl_engine *e)
         e->repair_stop = "round_limit";
     if (rc == DL_OK)
         shortfall(&r, 0, &e->repair_worst);
+    int cut = rc == DL_OK && climbs(e) && !e->skin_hull &&
+              strcmp(e->repair_stop, "time_limit") == 0 &&
+              e->repair_worst < DL_SLIVER_DIHEDRAL;
     workers_free(&r);
+    if (cut)
+        rc = climb_back(&r);
+    free(r.climb_pos);
+    free(r.climb_skin);
     return rc;
 }

@@ -89,5 +89,23 @@ if [ "$flat" = 6 ] && [ "$orig_flat" = 0 ]; then ok; else
     bad "--snap-box: $flat of 6 sides flat (input: $orig_flat)"
 fi
 
+# A time limit that falls after the climb, in the rounds at the bar, gives
+# the climb's mesh or better, never worse: a 10k jittered cube ends its
+# climb after about 0.55 s (here) and came out at 6.93 degrees with a limit
+# of 1 s, 8.98 with 2 s and 9.60 with 4 s, against 12.97 with 0.4 s, until
+# the repair went back to the climb's points and skin (16.49 degrees). A
+# slower build that is still climbing at the limit ends above 12 too.
+"$BIN" gen jittered 10000 --seed 7 -o "$tmp/cube.json" >/dev/null
+for limit in 2 5; do
+    "$BIN" clean "$tmp/cube.json" -o "$tmp/cut.json" --quiet \
+        --time-limit $limit 2>"$tmp/err" || { bad "clean --time-limit $limit"; cat "$tmp/err"; }
+    worst=$(jq '.quality.after.min_dihedral.min' "$tmp/cut.json")
+    echo "test_snap: --time-limit $limit: $worst degrees," \
+         "$(jq '.peeled' "$tmp/cut.json") tets peeled"
+    if python3 -c "import sys; sys.exit(not ($worst >= 12))"; then ok; else
+        bad "--time-limit $limit: the mesh came out at $worst degrees"
+    fi
+done
+
 echo "test_snap: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -201,9 +201,62 @@ static void check_circles(void)
     CHECK(dl_circle_of(a, a, c, &k) == 0, "a doubled corner has a circle");
 }
 
+/* The least clearance over a set of circles: a full scan is the min of
+ * the single clearances, the same bits in any order of the circles; with
+ * a floor the scan stops at the first circle that takes it to the floor
+ * or below, and names it. */
+static void check_circle_sets(void)
+{
+    enum { NC = 40 };
+    int bad_min = 0, bad_order = 0, bad_floor = 0;
+    for (int trial = 0; trial < 500; trial++) {
+        dl_circle c[NC], r[NC];
+        int n = 0;
+        while (n < NC) {
+            double p[3][3];
+            for (int i = 0; i < 3; i++)
+                for (int j = 0; j < 3; j++)
+                    p[i][j] = urand();
+            n += dl_circle_of(p[0], p[1], p[2], &c[n]);
+        }
+        double x[3] = {urand(), urand(), urand()}, want = INFINITY;
+        int arg = -1;
+        for (int q = 0; q < NC; q++)
+            if (dl_circle_clearance(&c[q], x) < want) {
+                want = dl_circle_clearance(&c[q], x);
+                arg = q;
+            }
+        int at;
+        double got = dl_circles_clearance(c, NC, x, -INFINITY, &at);
+        if (got != want || at != arg)
+            bad_min++;
+        for (int q = 0; q < NC; q++)
+            r[q] = c[(q * 7 + trial) % NC]; /* 7 is prime to NC */
+        if (dl_circles_clearance(r, NC, x, -INFINITY, &at) != want)
+            bad_order++;
+        /* a floor between the min and the first circle's clearance */
+        double first = dl_circle_clearance(&c[0], x);
+        double floor = want + urand() * (first - want);
+        got = dl_circles_clearance(c, NC, x, floor, &at);
+        int stop = 0;
+        while (dl_circle_clearance(&c[stop], x) > floor)
+            stop++;
+        if (first > floor
+                ? !(got <= floor && at == stop &&
+                    got == dl_circle_clearance(&c[stop], x))
+                : !(got == first && at == 0))
+            bad_floor++;
+    }
+    CHECK(bad_min == 0, "%d full scans not the least clearance", bad_min);
+    CHECK(bad_order == 0, "%d full scans changed with the circles' order",
+          bad_order);
+    CHECK(bad_floor == 0, "%d scans with a floor stopped wrong", bad_floor);
+}
+
 int main(void)
 {
     check_circles();
+    check_circle_sets();
     int32_t n = test_fast() ? 2000 : 6000;
     double *xyz = malloc((size_t)n * 3 * sizeof *xyz);
     for (int32_t i = 0; i < 3 * n; i++)
