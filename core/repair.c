@@ -1174,6 +1174,19 @@ static int time_is_up(const dl_engine *e)
            dl_engine_now() - e->t_start > e->opt->time_limit;
 }
 
+/* May the climb end now? Not with less than REPAIR_CLIMB_LEFT of the
+ * time limit left: the rounds at the bar would be cut short, and the
+ * points would go back to where the climb left them (climb_back), a
+ * rebuild after the limit (the 1M jittered cube of run 18: its climb
+ * stalled at 56.7 s of 60, and the clean took 66.8 s). */
+#define REPAIR_CLIMB_LEFT 0.25
+static int climb_may_end(const dl_engine *e)
+{
+    double limit = e->opt->time_limit;
+    return limit <= 0 ||
+           dl_engine_now() - e->t_start < (1 - REPAIR_CLIMB_LEFT) * limit;
+}
+
 static void sync_task(void *arg, int32_t kw);
 static int workers_err(const repair *r);
 
@@ -1803,7 +1816,8 @@ int dl_repair_run(dl_engine *e)
             e->repair_stop = reached;
             break;
         }
-        if (e->skin_hull && gmin + REPAIR_STEP >= DL_SLIVER_DIHEDRAL) {
+        if (e->skin_hull && gmin + REPAIR_STEP >= DL_SLIVER_DIHEDRAL &&
+            climb_may_end(e)) {
             if ((rc = end_climb(&r)) != DL_OK)
                 break;
             shortfall(&r, 0, &gmin);
@@ -1835,7 +1849,7 @@ int dl_repair_run(dl_engine *e)
         stalled = progress ? 0 : stalled + 1;
         gmin = after;
         if (e->skin_hull) {
-            if (stalled >= REPAIR_PATIENCE) {
+            if (stalled >= REPAIR_PATIENCE && climb_may_end(e)) {
                 if ((rc = end_climb(&r)) != DL_OK)
                     break;
                 stalled = 0;
