@@ -877,12 +877,12 @@ static int order_candidates(const repair *r, int32_t i, const double rot[9],
                             double x[DL_NCAND][3])
 {
     double y[DL_NCAND][3], score[DL_NCAND];
-    int by[DL_NCAND], n = 0, hit;
+    int by[DL_NCAND], n = 0;
     for (int j = 1; j < DL_NCAND; j += step) {
         dl_engine_candidate(r->e, i, rot, r->cand[j], y[n]);
         if (!dl_engine_admissible(r->e, y[n]))
             continue;
-        score[n] = dl_circles_clearance(c, nc, y[n], -INFINITY, &hit);
+        score[n] = dl_circles_clearance(c, nc, y[n], -INFINITY, NULL);
         /* insertion, after every candidate scoring as high */
         int at = n;
         while (at > 0 && score[by[at - 1]] < score[n]) {

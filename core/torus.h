@@ -64,22 +64,24 @@ static inline double dl_circle_clearance(const dl_circle *k, const double *x)
 }
 
 /* The least clearance of x from the circles c[0..n), or, once it falls to
- * floor or below, the first value that did; *at receives the index of the
- * circle that gave the answer's last fall (-1 for none). A min, so a full
- * scan gives the same bits in any order of the circles. */
+ * floor or below, the first value that did; *at (when at is not NULL)
+ * receives the index of the circle that gave the answer (-1 for none). A
+ * min, so a full scan gives the same bits in any order of the circles. */
 static inline double dl_circles_clearance(const dl_circle *c, int n,
                                           const double *x, double floor,
                                           int *at)
 {
     double score = INFINITY;
-    *at = -1;
+    int by = -1;
     for (int q = 0; q < n && score > floor; q++) {
         double s = dl_circle_clearance(&c[q], x);
         if (s < score) {
             score = s;
-            *at = q;
+            by = q;
         }
     }
+    if (at != NULL)
+        *at = by;
     return score;
 }
 
