@@ -37,6 +37,8 @@ struct dl_tri {
     int32_t *vtet;          /* a live tet of each vertex, -1 if none */
     int32_t ns, cap_t;      /* tet slots in use, allocated */
     int32_t *tet, *nbr;
+    int32_t *spare_tet, *spare_nbr; /* sort_slots writes here */
+    int32_t spare_cap;
     uint32_t *mark;         /* per slot, compared with stamp */
     uint32_t *born;         /* per slot: the transaction that created it */
     uint32_t tx_id;         /* current transaction, counted from 1 */
@@ -174,6 +176,14 @@ dl_tri *dl_tri_new(dl_err *err)
     return t;
 }
 
+void dl_tri_drop_spare(dl_tri *t)
+{
+    free(t->spare_tet);
+    free(t->spare_nbr);
+    t->spare_tet = t->spare_nbr = NULL;
+    t->spare_cap = 0;
+}
+
 void dl_tri_free(dl_tri *t)
 {
     if (t == NULL)
@@ -182,6 +192,8 @@ void dl_tri_free(dl_tri *t)
     free(t->vtet);
     free(t->tet);
     free(t->nbr);
+    free(t->spare_tet);
+    free(t->spare_nbr);
     free(t->mark);
     free(t->born);
     free(t->ekey);
@@ -1071,6 +1083,118 @@ static int build_ordered(dl_tri *t, const double *xyz, int32_t np,
     return rc;
 }
 
+/* The least finite vertex of a live tet. */
+static int32_t least_finite(const int32_t *v)
+{
+    int32_t lo = INT32_MAX;
+    for (int i = 0; i < 4; i++)
+        if (v[i] >= 0 && v[i] < lo)
+            lo = v[i];
+    return lo;
+}
+
+/* sort_slots on two halves of the slots: stage 0 counts each half's tets
+ * by least vertex into at[k], stage 1 gives each live slot its new place
+ * (at[k] then says where the half's next tet of each vertex goes), stage 2
+ * writes the tets there with their neighbours renamed. */
+typedef struct slot_job {
+    dl_tri *t;
+    int32_t *at[2];
+    int32_t *id;     /* per old slot: its new one */
+    int stage;
+} slot_job;
+
+static void slot_half(void *arg, int32_t k)
+{
+    slot_job *j = arg;
+    dl_tri *t = j->t;
+    int32_t lo, hi, *at = j->at[k];
+    dl_half(t->ns, k, &lo, &hi);
+    for (int32_t s = lo; s < hi; s++) {
+        const int32_t *v = t->tet + 4 * (size_t)s;
+        if (v[0] == DL_DEAD)
+            continue;
+        if (j->stage == 0) {
+            at[least_finite(v)]++;
+        } else if (j->stage == 1) {
+            j->id[s] = at[least_finite(v)]++;
+        } else {
+            size_t to = 4 * (size_t)j->id[s];
+            for (int i = 0; i < 4; i++) {
+                int32_t f = t->nbr[4 * (size_t)s + i];
+                t->spare_tet[to + i] = v[i];
+                t->spare_nbr[to + i] = 4 * j->id[f >> 2] + (f & 3);
+            }
+        }
+    }
+}
+
+/* Renumbers the live slots by their least finite vertex (slot order
+ * within one vertex), dropping the dead ones. The points are in Hilbert
+ * order, so a star's tets then lie together in memory, where the
+ * insertions had scattered them over the whole array, and the phases after
+ * a build walk the points in index order (at 1M points: the pass 3.3 ->
+ * 2.7 s, the output 1.6 -> 1.3 s). The tets go to a spare pair of arrays,
+ * which the old ones become: the next sort (the rebuild's) finds memory
+ * that has been touched already. The same slots whatever threads is. */
+static int sort_slots(dl_tri *t, int threads)
+{
+    int32_t np = t->np;
+    slot_job j = {t, {calloc((size_t)np + 1, sizeof(int32_t)),
+                      calloc((size_t)np + 1, sizeof(int32_t))},
+                  malloc((size_t)(t->ns > 0 ? t->ns : 1) * sizeof(int32_t)),
+                  0};
+    int rc = DL_ENOMEM;
+    if (j.at[0] == NULL || j.at[1] == NULL || j.id == NULL)
+        goto done;
+    if (t->spare_cap < t->cap_t) {
+        size_t bytes = (size_t)t->cap_t * 4 * sizeof(int32_t);
+        int32_t *a = dl_big_realloc(t->spare_tet, bytes);
+        if (a == NULL)
+            goto done;
+        t->spare_tet = a;
+        if ((a = dl_big_realloc(t->spare_nbr, bytes)) == NULL)
+            goto done;
+        t->spare_nbr = a;
+        t->spare_cap = t->cap_t;
+    }
+    dl_parallel_halves(threads, slot_half, &j);
+    int32_t live = 0;
+    for (int32_t v = 0; v < np; v++) {
+        int32_t a = j.at[0][v], b = j.at[1][v];
+        j.at[0][v] = live;
+        j.at[1][v] = live + a;
+        live += a + b;
+    }
+    j.stage = 1;
+    dl_parallel_halves(threads, slot_half, &j);
+    j.stage = 2;
+    dl_parallel_halves(threads, slot_half, &j);
+    for (int32_t v = 0; v < np; v++)
+        if (t->vtet[v] >= 0)
+            t->vtet[v] = j.id[t->vtet[v]];
+    t->last = live > 0 ? 0 : -1;
+    int32_t *x = t->tet;
+    t->tet = t->spare_tet;
+    t->spare_tet = x;
+    x = t->nbr;
+    t->nbr = t->spare_nbr;
+    t->spare_nbr = x;
+    t->spare_cap = t->cap_t; /* what the old arrays hold */
+    /* the per-slot marks and births are stale: clear what was used */
+    memset(t->mark, 0, (size_t)t->ns * sizeof *t->mark);
+    memset(t->born, 0, (size_t)t->ns * sizeof *t->born);
+    t->ns = live;
+    t->free_head = -1;
+    points_moved(t); /* the sphere cache is by slot */
+    rc = DL_OK;
+done:
+    free(j.at[0]);
+    free(j.at[1]);
+    free(j.id);
+    return rc;
+}
+
 int dl_tri_build(dl_tri *t, const double *xyz, int32_t np, uint64_t seed,
                  int threads, dl_err *err)
 {
@@ -1083,6 +1207,8 @@ int dl_tri_build(dl_tri *t, const double *xyz, int32_t np, uint64_t seed,
     int rc = dl_order_brio(xyz, np, seed, threads, order);
     if (rc == DL_OK)
         rc = build_ordered(t, xyz, np, order, threads);
+    if (rc == DL_OK)
+        rc = sort_slots(t, threads);
     free(order);
     if (rc == DL_ENOMEM)
         return oom(err);

@@ -36,10 +36,16 @@ void dl_tri_free(dl_tri *t);
  * xyz[3v..]). Inserts in BRIO order (random rounds, each in Hilbert order,
  * the randomness seeded by seed). The points must be distinct and not all
  * coplanar. From 65536 points on, the last rounds insert on both sides of
- * a median plane at once, on two threads if threads >= 2; the result is
- * the same, slot for slot, whatever threads is. [fails: oom|geom|range] */
+ * a median plane at once, on two threads if threads >= 2. Then the tets
+ * are renumbered by their least vertex, so that the tets of points close
+ * in index lie close in memory. The result is the same, slot for slot,
+ * whatever threads is. [fails: oom|geom|range] */
 int dl_tri_build(dl_tri *t, const double *xyz, int32_t np, uint64_t seed,
                  int threads, dl_err *err);
+
+/* Frees the spare arrays that a build sorts its tets into (see
+ * dl_tri_build) and keeps for the next build. [fails: none] */
+void dl_tri_drop_spare(dl_tri *t);
 
 /* Accessors. Pointers are borrowed and valid until the next modification. */
 int32_t dl_tri_npoints(const dl_tri *t);

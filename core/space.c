@@ -409,6 +409,10 @@ int dl_space_rebuild(dl_space *s, const double *xyz, uint64_t seed,
     dl_space_free(s);
     int rc = build_space(s, xyz, was.n, was.periodic, was.box, seed,
                          was.threads, was.tri, err);
+    /* the last build before the repair, which needs the memory for its
+     * copies */
+    if (s->tri != NULL)
+        dl_tri_drop_spare(s->tri);
     s->label = was.label;
     return rc;
 }

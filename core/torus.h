@@ -17,6 +17,7 @@
 
 typedef struct dl_circle {
     double c[3], n[3], r; /* centre, unit normal, radius */
+    double ir2;           /* 1 / r^2: the scans multiply, not divide */
 } dl_circle;
 
 /* The circumcircle of triangle abc; 0 when abc is degenerate. */
@@ -47,20 +48,27 @@ static inline int dl_circle_of(const double *a, const double *b,
         out->n[j] = w[j] / nw;
     }
     out->r = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]) / (2 * ww);
+    out->ir2 = 1 / (out->r * out->r);
     return 1;
 }
 
-/* Distance from x to the circle, divided by its radius: with h the height
- * of x over the circle's plane and rr the in-plane distance to the circle,
- * sqrt(h^2 + rr^2) / r. */
-static inline double dl_circle_clearance(const dl_circle *k, const double *x)
+/* The squared distance from x to the circle: with h the height of x over
+ * the circle's plane and rr the in-plane distance to the circle,
+ * h^2 + rr^2. */
+static inline double dl_circle_dist2(const dl_circle *k, const double *x)
 {
     double d[3] = {x[0] - k->c[0], x[1] - k->c[1], x[2] - k->c[2]};
     double h = d[0] * k->n[0] + d[1] * k->n[1] + d[2] * k->n[2];
     double q[3] = {d[0] - h * k->n[0], d[1] - h * k->n[1],
                    d[2] - h * k->n[2]};
     double rr = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]) - k->r;
-    return sqrt(h * h + rr * rr) / k->r;
+    return h * h + rr * rr;
+}
+
+/* The distance from x to the circle, divided by its radius. */
+static inline double dl_circle_clearance(const dl_circle *k, const double *x)
+{
+    return sqrt(dl_circle_dist2(k, x) * k->ir2);
 }
 
 /* The least clearance of x from the circles c[0..n), or, once it falls to
@@ -71,18 +79,23 @@ static inline double dl_circles_clearance(const dl_circle *c, int n,
                                           const double *x, double floor,
                                           int *at)
 {
+    /* squared clearances, rooted when the min falls (a few times a scan):
+     * not two roots and a division per circle, where the pass spent most
+     * of its time; the root of the min is the min of the roots */
     double score = INFINITY;
     int by = -1;
-    for (int q = 0; q < n && score > floor; q++) {
-        double s = dl_circle_clearance(&c[q], x);
+    for (int q = 0; q < n; q++) {
+        double s = dl_circle_dist2(&c[q], x) * c[q].ir2;
         if (s < score) {
             score = s;
             by = q;
+            if (sqrt(s) <= floor)
+                break;
         }
     }
     if (at != NULL)
         *at = by;
-    return score;
+    return sqrt(score);
 }
 
 /* Can the tube around k meet the ball of radius reach around x? Only then
@@ -90,7 +103,8 @@ static inline double dl_circles_clearance(const dl_circle *c, int n,
 static inline int dl_circle_reaches(const dl_circle *k, const double *x,
                                     double reach)
 {
-    return dl_circle_clearance(k, x) * k->r < DL_TORUS_TAU * k->r + reach;
+    double far = DL_TORUS_TAU * k->r + reach;
+    return dl_circle_dist2(k, x) < far * far;
 }
 
 #endif

@@ -139,12 +139,29 @@ static void test_build_regions(int32_t n, int grid)
           (int)n, grid, err.msg);
     CHECK(dl_tri_build(v, p, n, 99, 2, &err) == DL_OK && same_tets(u, v),
           "seed independence n=%d grid=%d", (int)n, grid);
-    /* the rounds leave few slots dead: at most 2% */
-    int32_t ns = dl_tri_nslots(u), dead = 0;
-    for (int32_t s = 0; s < ns; s++)
-        dead += dl_tri_tets(u)[4 * (size_t)s] == DL_DEAD;
-    CHECK(dead <= ns / 50, "n=%d grid=%d: %d of %d slots dead", (int)n,
-          grid, (int)dead, (int)ns);
+    /* the slots come renumbered by least finite vertex, none dead */
+    int32_t ns = dl_tri_nslots(u), dead = 0, unordered = 0, prev = -1;
+    for (int32_t s = 0; s < ns; s++) {
+        const int32_t *tv = dl_tri_tets(u) + 4 * (size_t)s;
+        int32_t lo = INT32_MAX;
+        for (int i = 0; i < 4; i++)
+            lo = tv[i] >= 0 && tv[i] < lo ? tv[i] : lo;
+        dead += tv[0] == DL_DEAD;
+        unordered += tv[0] != DL_DEAD && lo < prev;
+        prev = tv[0] != DL_DEAD ? lo : prev;
+    }
+    CHECK(dead == 0 && unordered == 0, "n=%d grid=%d: %d of %d slots dead, "
+          "%d out of order", (int)n, grid, (int)dead, (int)ns,
+          (int)unordered);
+    /* a build into a used triangulation (its arrays and the spare the
+     * renumbering writes into are reused) gives the same slots */
+    CHECK(dl_tri_build(v, p, n, 7, 2, &err) == DL_OK, "rebuild n=%d: %s",
+          (int)n, err.msg);
+    int32_t *c = NULL;
+    size_t nc = snapshot(v, &c);
+    CHECK(nc == nb && memcmp(c, b, nc * sizeof *c) == 0, "n=%d grid=%d: a "
+          "rebuild gives other slots", (int)n, grid);
+    free(c);
     free(a);
     free(b);
     dl_tri_free(t);
