@@ -670,6 +670,15 @@ static int skin_known(const dl_engine *e, const dl_space *s, int32_t f,
     return 1;
 }
 
+/* Would the new tet on probe face f, with apex id at x, be no better
+ * than bar? (With the hull changing, only when its skin is known.) */
+static int face_loses(const repair *r, const dl_space *s, int hull,
+                      int32_t f, int32_t id, const double x[3], double bar)
+{
+    return (!hull || skin_known(r->e, s, f, id)) &&
+           new_tet_quality(r->e, s, f, id, x) <= bar;
+}
+
 /* Does candidate x for point i lose against best, as tx_score would find
  * if it were inserted? Answered by a probe, which changes nothing: most
  * candidates lose, and building and undoing their tets cost more than
@@ -705,23 +714,25 @@ static int probe_loses(const repair *r, worker *w, int32_t i,
     /* The new tets are tried until one is no better than bar, 13 of them
      * a probe on average (a 100k periodic repair) when in slot order. The
      * candidates of a move lie close together, so the face whose tet
-     * ruled out the last one often rules out this one: it goes first. The
-     * order changes no answer, only how soon it comes. */
-    for (int pass = w->killer >= 0 ? 0 : 1; pass < 2; pass++)
-        for (int k = 0; k < m; k++) {
-            int32_t nf;
-            const int32_t *f = dl_tri_probe_faces(t, k, &nf);
-            for (int32_t j = 0; j < nf; j++) {
-                if (pass == 0 ? f[j] != w->killer : f[j] == w->killer)
-                    continue;
-                if ((!hull || skin_known(r->e, s, f[j], ids[k])) &&
-                    new_tet_quality(r->e, s, f[j], ids[k], at + 3 * k) <=
-                        bar) {
-                    w->killer = f[j];
-                    return 1;
-                }
+     * ruled out the last one (w->killer) often rules out this one: it
+     * goes first. The order changes no answer, only how soon it comes. */
+    int32_t nf;
+    for (int k = 0; w->killer >= 0 && k < m; k++) {
+        const int32_t *f = dl_tri_probe_faces(t, k, &nf);
+        for (int32_t j = 0; j < nf; j++)
+            if (f[j] == w->killer &&
+                face_loses(r, s, hull, f[j], ids[k], at + 3 * k, bar))
+                return 1;
+    }
+    for (int k = 0; k < m; k++) {
+        const int32_t *f = dl_tri_probe_faces(t, k, &nf);
+        for (int32_t j = 0; j < nf; j++)
+            if (f[j] != w->killer &&
+                face_loses(r, s, hull, f[j], ids[k], at + 3 * k, bar)) {
+                w->killer = f[j];
+                return 1;
             }
-        }
+    }
     return 0;
 }
 
@@ -1677,11 +1688,12 @@ static double band_top(const dl_engine *e, double worst)
  * at their stalls (handing them over at once, when peeling would take
  * under 2% of the tets, peeled 1.10% of a 100k Poisson-disk cube instead
  * of 0.17%). If the time limit ends the climb, peeling takes the skin, as
- * without snapping. Returns an error code. */
-static int end_climb(repair *r)
+ * without snapping. worst is the worst tet now, which the caller has just
+ * scanned for. Returns an error code. */
+static int end_climb(repair *r, double worst)
 {
     dl_engine *e = r->e;
-    shortfall(r, 0, &r->climb_worst);
+    r->climb_worst = worst;
     if (r->climb_pos == NULL &&
         (r->climb_pos = malloc((size_t)e->n * 3 * sizeof *e->cur)) == NULL)
         return DL_ENOMEM;
@@ -1818,7 +1830,7 @@ int dl_repair_run(dl_engine *e)
         }
         if (e->skin_hull && gmin + REPAIR_STEP >= DL_SLIVER_DIHEDRAL &&
             climb_may_end(e)) {
-            if ((rc = end_climb(&r)) != DL_OK)
+            if ((rc = end_climb(&r, gmin)) != DL_OK)
                 break;
             shortfall(&r, 0, &gmin);
         }
@@ -1850,7 +1862,7 @@ int dl_repair_run(dl_engine *e)
         gmin = after;
         if (e->skin_hull) {
             if (stalled >= REPAIR_PATIENCE && climb_may_end(e)) {
-                if ((rc = end_climb(&r)) != DL_OK)
+                if ((rc = end_climb(&r, gmin)) != DL_OK)
                     break;
                 stalled = 0;
                 shortfall(&r, 0, &gmin);
