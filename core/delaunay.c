@@ -1147,7 +1147,17 @@ static int sort_slots(dl_tri *t, int threads)
     int rc = DL_ENOMEM;
     if (j.at[0] == NULL || j.at[1] == NULL || j.id == NULL)
         goto done;
-    if (t->spare_cap < t->cap_t) {
+    int32_t live = 0;
+    dl_parallel_halves(threads, slot_half, &j);
+    for (int32_t v = 0; v < np; v++) {
+        int32_t a = j.at[0][v], b = j.at[1][v];
+        j.at[0][v] = live;
+        j.at[1][v] = live + a;
+        live += a + b;
+    }
+    if (t->spare_cap < live) {
+        /* as large as the arrays now: the next build into them need not
+         * grow them */
         size_t bytes = (size_t)t->cap_t * 4 * sizeof(int32_t);
         int32_t *a = dl_big_realloc(t->spare_tet, bytes);
         if (a == NULL)
@@ -1157,14 +1167,6 @@ static int sort_slots(dl_tri *t, int threads)
             goto done;
         t->spare_nbr = a;
         t->spare_cap = t->cap_t;
-    }
-    dl_parallel_halves(threads, slot_half, &j);
-    int32_t live = 0;
-    for (int32_t v = 0; v < np; v++) {
-        int32_t a = j.at[0][v], b = j.at[1][v];
-        j.at[0][v] = live;
-        j.at[1][v] = live + a;
-        live += a + b;
     }
     j.stage = 1;
     dl_parallel_halves(threads, slot_half, &j);
@@ -1180,7 +1182,11 @@ static int sort_slots(dl_tri *t, int threads)
     x = t->nbr;
     t->nbr = t->spare_nbr;
     t->spare_nbr = x;
-    t->spare_cap = t->cap_t; /* what the old arrays hold */
+    /* the arrays swapped in hold spare_cap slots, the marks and births
+     * cap_t; the old arrays hold cap_t at least */
+    int32_t cap = t->spare_cap < t->cap_t ? t->spare_cap : t->cap_t;
+    t->spare_cap = t->cap_t;
+    t->cap_t = cap;
     /* the per-slot marks and births are stale: clear what was used */
     memset(t->mark, 0, (size_t)t->ns * sizeof *t->mark);
     memset(t->born, 0, (size_t)t->ns * sizeof *t->born);
