@@ -1133,8 +1133,9 @@ static void slot_half(void *arg, int32_t k)
  * within one vertex), dropping the dead ones. The points are in Hilbert
  * order, so a star's tets then lie together in memory, where the
  * insertions had scattered them over the whole array, and the phases after
- * a build walk the points in index order (at 1M points: the pass 3.3 ->
- * 2.7 s, the output 1.6 -> 1.3 s). The tets go to a spare pair of arrays,
+ * a build walk the points in index order (1M jittered periodic points at
+ * target 10: the pass 3.3 -> 3.0 s, the repair 6.0 -> 5.3 s, the output
+ * 1.5 -> 1.3 s). The tets go to a spare pair of arrays,
  * which the old ones become: the next sort (the rebuild's) finds memory
  * that has been touched already. The same slots whatever threads is. */
 static int sort_slots(dl_tri *t, int threads)
