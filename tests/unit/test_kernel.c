@@ -689,6 +689,50 @@ static void test_sort_tet(void)
         }
 }
 
+/* One triangulation rebuilt with sets of other sizes, larger and smaller
+ * (its arrays and the renumbering's spare then hold more or fewer slots
+ * than the build needs): each build is the one a fresh triangulation
+ * makes, slot for slot, and passes the checker; moves after it work. */
+static void test_rebuild_sizes(void)
+{
+    static const int32_t sizes[] = {2000, 70000, 500, 30000, 4};
+    dl_err err = {0};
+    dl_tri *t = dl_tri_new(&err);
+    for (size_t k = 0; k < sizeof sizes / sizeof sizes[0]; k++) {
+        int32_t n = sizes[k];
+        double *p = random_points(n, 77 + (uint64_t)k, 0);
+        dl_tri *u = dl_tri_new(&err);
+        CHECK(dl_tri_build(t, p, n, 5, 2, &err) == DL_OK &&
+              dl_tri_build(u, p, n, 5, 2, &err) == DL_OK, "build n=%d: %s",
+              (int)n, err.msg);
+        int32_t *a = NULL, *b = NULL;
+        size_t na = snapshot(t, &a), nb = snapshot(u, &b);
+        CHECK(na == nb && memcmp(a, b, na * sizeof *a) == 0, "n=%d: a "
+              "reused triangulation gives other slots", (int)n);
+        CHECK(dl_tri_check(t, 1, &err) == DL_OK, "check n=%d: %s", (int)n,
+              err.msg);
+        /* a few moves in the renumbered slots */
+        uint64_t seed = 3 + (uint64_t)k;
+        int bad = 0;
+        for (int m = 0; m < 50 && n > 8; m++) {
+            int32_t v = (int32_t)(dl_order_rand(&seed) % (uint64_t)n);
+            double q[3];
+            for (int j = 0; j < 3; j++)
+                q[j] = p[3 * v + j] + 1e-3 * (urand(&seed) - 0.5);
+            int rc = dl_tri_move(t, v, q, &err);
+            bad += rc != DL_OK && rc != DL_EGEOM;
+        }
+        CHECK(bad == 0 && dl_tri_check(t, 1, &err) == DL_OK,
+              "n=%d: moves after a rebuild: %d failed, %s", (int)n, bad,
+              err.msg);
+        free(a);
+        free(b);
+        dl_tri_free(u);
+        free(p);
+    }
+    dl_tri_free(t);
+}
+
 int main(void)
 {
     test_sort_tet();
@@ -700,6 +744,7 @@ int main(void)
     test_build(1000, 1);
     test_build_regions(70000, 0);
     test_build_regions(74088, 1);
+    test_rebuild_sizes();
     test_moves(200, 0, 600);
     test_moves(3000, 0, 1500);
     test_moves(125, 1, 300);
