@@ -1093,14 +1093,12 @@ static int32_t least_finite(const int32_t *v)
     return lo;
 }
 
-/* sort_slots on two halves of the slots: stage 0 counts each half's tets
- * by least vertex into at[k], stage 1 gives each live slot its new place
- * (at[k] then says where the half's next tet of each vertex goes), stage 2
- * writes the tets there with their neighbours renamed. */
+/* sort_slots on half k of the slots: stage 0 writes each slot's key (its
+ * least vertex, -1 when dead) into id, stage 1, once id holds the new
+ * places, writes the tets there with their neighbours renamed. */
 typedef struct slot_job {
     dl_tri *t;
-    int32_t *at[2];
-    int32_t *id;     /* per old slot: its new one */
+    int32_t *id;
     int stage;
 } slot_job;
 
@@ -1108,23 +1106,21 @@ static void slot_half(void *arg, int32_t k)
 {
     slot_job *j = arg;
     dl_tri *t = j->t;
-    int32_t lo, hi, *at = j->at[k];
+    int32_t lo, hi;
     dl_half(t->ns, k, &lo, &hi);
     for (int32_t s = lo; s < hi; s++) {
         const int32_t *v = t->tet + 4 * (size_t)s;
+        if (j->stage == 0) {
+            j->id[s] = v[0] == DL_DEAD ? -1 : least_finite(v);
+            continue;
+        }
         if (v[0] == DL_DEAD)
             continue;
-        if (j->stage == 0) {
-            at[least_finite(v)]++;
-        } else if (j->stage == 1) {
-            j->id[s] = at[least_finite(v)]++;
-        } else {
-            size_t to = 4 * (size_t)j->id[s];
-            for (int i = 0; i < 4; i++) {
-                int32_t f = t->nbr[4 * (size_t)s + i];
-                t->spare_tet[to + i] = v[i];
-                t->spare_nbr[to + i] = 4 * j->id[f >> 2] + (f & 3);
-            }
+        size_t to = 4 * (size_t)j->id[s];
+        for (int i = 0; i < 4; i++) {
+            int32_t f = t->nbr[4 * (size_t)s + i];
+            t->spare_tet[to + i] = v[i];
+            t->spare_nbr[to + i] = 4 * j->id[f >> 2] + (f & 3);
         }
     }
 }
@@ -1140,22 +1136,15 @@ static void slot_half(void *arg, int32_t k)
  * that has been touched already. The same slots whatever threads is. */
 static int sort_slots(dl_tri *t, int threads)
 {
-    int32_t np = t->np;
-    slot_job j = {t, {calloc((size_t)np + 1, sizeof(int32_t)),
-                      calloc((size_t)np + 1, sizeof(int32_t))},
-                  malloc((size_t)(t->ns > 0 ? t->ns : 1) * sizeof(int32_t)),
-                  0};
+    slot_job j = {t, malloc((size_t)(t->ns > 0 ? t->ns : 1) *
+                            sizeof(int32_t)), 0};
     int rc = DL_ENOMEM;
-    if (j.at[0] == NULL || j.at[1] == NULL || j.id == NULL)
+    if (j.id == NULL)
         goto done;
-    int32_t live = 0;
     dl_parallel_halves(threads, slot_half, &j);
-    for (int32_t v = 0; v < np; v++) {
-        int32_t a = j.at[0][v], b = j.at[1][v];
-        j.at[0][v] = live;
-        j.at[1][v] = live + a;
-        live += a + b;
-    }
+    int32_t live = dl_parallel_places(threads, t->ns, t->np, j.id, NULL);
+    if (live < 0)
+        goto done;
     if (t->spare_cap < live) {
         /* as large as the arrays now: the next build into them need not
          * grow them */
@@ -1171,9 +1160,7 @@ static int sort_slots(dl_tri *t, int threads)
     }
     j.stage = 1;
     dl_parallel_halves(threads, slot_half, &j);
-    j.stage = 2;
-    dl_parallel_halves(threads, slot_half, &j);
-    for (int32_t v = 0; v < np; v++)
+    for (int32_t v = 0; v < t->np; v++)
         if (t->vtet[v] >= 0)
             t->vtet[v] = j.id[t->vtet[v]];
     t->last = live > 0 ? 0 : -1;
@@ -1196,8 +1183,6 @@ static int sort_slots(dl_tri *t, int threads)
     points_moved(t); /* the sphere cache is by slot */
     rc = DL_OK;
 done:
-    free(j.at[0]);
-    free(j.at[1]);
     free(j.id);
     return rc;
 }

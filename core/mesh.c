@@ -194,18 +194,17 @@ static int32_t least_vertex(const dl_mesh *m, int32_t t)
     return lo >= 0 && lo < m->np ? lo : -1;
 }
 
-/* Counting sort on the least vertex, then each run sorted alone: linear
- * time, where one qsort was 40% of the output phase. The tets are cut in
- * two halves, counted and placed on two threads, the first half's before
- * the second's in each run, and the runs sorted in parallel: the order
- * does not depend on that (cmp_tetrec is total; equal records are equal
- * bytes). */
+/* Counting sort on the least vertex (dl_parallel_places), then each run
+ * sorted alone: linear time, where one qsort was 40% of the output phase.
+ * The tets are cut in two halves, keyed and placed on two threads, and the
+ * runs sorted in parallel: the order does not depend on that (cmp_tetrec
+ * is total; equal records are equal bytes). */
 typedef struct sort_job {
     dl_mesh *m;
     tetrec *r;
-    int32_t *at[2];  /* per half and vertex: its count, then its next place */
+    int32_t *place;  /* per tet: its least vertex, then its place */
     int32_t *start;  /* np + 1: where each run begins */
-    int stage;       /* 0 count, 1 place, 2 sort runs, 3 write back */
+    int stage;       /* 0 keys, 1 place, 2 sort runs, 3 write back */
     int bad;         /* a half met an index out of range (set by both) */
 } sort_job;
 
@@ -213,7 +212,7 @@ static void sort_half(void *arg, int32_t k)
 {
     sort_job *j = arg;
     dl_mesh *m = j->m;
-    int32_t lo, hi, *at = j->at[k];
+    int32_t lo, hi;
     dl_half(m->nt, k, &lo, &hi);
     for (int32_t t = lo; t < hi; t++) {
         if (j->stage == 0) {
@@ -222,11 +221,9 @@ static void sort_half(void *arg, int32_t k)
                 __atomic_store_n(&j->bad, 1, __ATOMIC_RELAXED);
                 return;
             }
-            at[v]++;
+            j->place[t] = v;
         } else {
-            tetrec x;
-            canonical_rec(m, t, &x);
-            j->r[at[x.v[0]]++] = x; /* v[0]: the least index */
+            canonical_rec(m, t, &j->r[j->place[t]]);
         }
     }
 }
@@ -270,11 +267,10 @@ int dl_mesh_sort(dl_mesh *m, int threads)
         return DL_OK;
     int32_t np = m->np > 0 ? m->np : 0;
     sort_job j = {m, malloc((size_t)m->nt * sizeof *j.r),
-                  {calloc((size_t)np + 1, sizeof(int32_t)),
-                   calloc((size_t)np + 1, sizeof(int32_t))},
+                  malloc((size_t)m->nt * sizeof(int32_t)),
                   malloc(((size_t)np + 1) * sizeof(int32_t)), 0, 0};
     int rc = DL_ENOMEM;
-    if (j.r == NULL || j.at[0] == NULL || j.at[1] == NULL || j.start == NULL)
+    if (j.r == NULL || j.place == NULL || j.start == NULL)
         goto done;
     sort_stage(&j, threads, 0);
     if (j.bad) {
@@ -283,13 +279,8 @@ int dl_mesh_sort(dl_mesh *m, int threads)
             canonical_rec(m, t, &j.r[t]);
         qsort(j.r, (size_t)m->nt, sizeof *j.r, cmp_tetrec);
     } else {
-        j.start[0] = 0;
-        for (int32_t i = 0; i < np; i++) {
-            int32_t a = j.at[0][i], b = j.at[1][i];
-            j.at[0][i] = j.start[i];
-            j.at[1][i] = j.start[i] + a;
-            j.start[i + 1] = j.start[i] + a + b;
-        }
+        if (dl_parallel_places(threads, m->nt, np, j.place, j.start) < 0)
+            goto done;
         sort_stage(&j, threads, 1);
         sort_stage(&j, threads, 2);
     }
@@ -297,8 +288,7 @@ int dl_mesh_sort(dl_mesh *m, int threads)
     rc = DL_OK;
 done:
     free(j.r);
-    free(j.at[0]);
-    free(j.at[1]);
+    free(j.place);
     free(j.start);
     return rc;
 }

@@ -115,6 +115,63 @@ void dl_parallel_halves(int threads, void (*fn)(void *, int32_t), void *ctx)
     fn(ctx, 1);
 }
 
+/* dl_parallel_places on half k of the items: stage 0 counts the keys
+ * into at[k], stage 1 turns each key into a place, at[k] then holding the
+ * half's next place for each key. */
+typedef struct places_job {
+    int32_t n;
+    int32_t *kp;
+    int32_t *at[2];
+    int stage;
+} places_job;
+
+static void places_half(void *arg, int32_t k)
+{
+    places_job *j = arg;
+    int32_t lo, hi, *at = j->at[k];
+    dl_half(j->n, k, &lo, &hi);
+    for (int32_t i = lo; i < hi; i++) {
+        int32_t key = j->kp[i];
+        if (key < 0)
+            continue;
+        if (j->stage == 0)
+            at[key]++;
+        else
+            j->kp[i] = at[key]++;
+    }
+}
+
+int32_t dl_parallel_places(int threads, int32_t n, int32_t nkeys,
+                           int32_t *keyplace, int32_t *start)
+{
+    size_t m = (size_t)(nkeys > 0 ? nkeys : 0) + 1;
+    places_job j = {n, keyplace, {calloc(m, sizeof(int32_t)),
+                                  calloc(m, sizeof(int32_t))}, 0};
+    int32_t placed = -1;
+    if (j.at[0] == NULL || j.at[1] == NULL)
+        goto done;
+    dl_parallel_halves(threads, places_half, &j);
+    placed = 0;
+    for (int32_t key = 0; key < nkeys; key++) {
+        int32_t a = j.at[0][key], b = j.at[1][key];
+        if (start != NULL)
+            start[key] = placed;
+        /* the first half's items of a key before the second's: index
+         * order, as one scan would give */
+        j.at[0][key] = placed;
+        j.at[1][key] = placed + a;
+        placed += a + b;
+    }
+    if (start != NULL)
+        start[nkeys > 0 ? nkeys : 0] = placed;
+    j.stage = 1;
+    dl_parallel_halves(threads, places_half, &j);
+done:
+    free(j.at[0]);
+    free(j.at[1]);
+    return placed;
+}
+
 /* Parts of 256 KiB: dl_parallel_for splits work from 64 items on, so a
  * copy goes parallel from 16 MiB. */
 enum { COPY_PART = 1 << 18 };

@@ -33,6 +33,17 @@ static inline void dl_half(int32_t n, int32_t k, int32_t *lo, int32_t *hi)
     *hi = k ? n : n / 2;
 }
 
+/* The places of a stable counting sort, on two halves: on entry
+ * keyplace[i] (i < n) is item i's key, in [0, nkeys), or negative for an
+ * item that takes no place; on return it is the item's place in the order
+ * by key, the items of one key in index order (negative keys stay).
+ * start (nkeys + 1 entries, or NULL) receives where each key's run
+ * begins. Returns the number of items placed, -1 when out of memory. The
+ * places do not depend on threads. The tet sorts by least vertex (the
+ * output's, a build's renumbering) stand on it. [fails: oom] */
+int32_t dl_parallel_places(int threads, int32_t n, int32_t nkeys,
+                           int32_t *keyplace, int32_t *start);
+
 /* memcpy(dst, src, n) on `threads` threads, in fixed parts: a big copy
  * into fresh memory is bound by its page faults and by bandwidth, which
  * threads share out. [fails: none (one thread when threads cannot start)] */

@@ -114,9 +114,65 @@ static void test_parallel_copy(void)
     free(dst);
 }
 
+/* dl_parallel_places against a plain serial oracle: the place of item i
+ * is the number of placed items with a smaller key, or the same key and a
+ * smaller index. Negative keys stay; start is where each key's run
+ * begins. Odd and even sizes, one key or many, 1 and 2 threads. */
+static void test_parallel_places(void)
+{
+    const int32_t sizes[] = {0, 1, 7, 100001};
+    const int32_t nkeys[] = {1, 5, 1000};
+    int32_t nmax = sizes[3];
+    int32_t *key = malloc((size_t)nmax * sizeof *key);
+    int32_t *kp = malloc((size_t)nmax * sizeof *kp);
+    int32_t *want = malloc((size_t)nmax * sizeof *want);
+    int32_t *start = malloc(1001 * sizeof *start);
+    int32_t *count = malloc(1001 * sizeof *count);
+    CHECK(key && kp && want && start && count, "allocate");
+    uint32_t x = 777;
+    for (size_t a = 0; a < 4 && key && kp && want && start && count; a++)
+        for (size_t b = 0; b < 3; b++) {
+            int32_t n = sizes[a], nk = nkeys[b];
+            memset(count, 0, 1001 * sizeof *count);
+            for (int32_t i = 0; i < n; i++) {
+                x = x * 1103515245u + 12345u;
+                key[i] = (x >> 8) % 10 == 0 ? -1 : (int32_t)((x >> 12) %
+                                                       (uint32_t)nk);
+                if (key[i] >= 0)
+                    count[key[i]]++;
+            }
+            int32_t placed = 0, first[1001];
+            for (int32_t k = 0; k < nk; k++) {
+                first[k] = placed;
+                placed += count[k];
+            }
+            first[nk] = placed;
+            for (int32_t i = 0; i < n; i++)
+                want[i] = key[i] < 0 ? key[i] : first[key[i]]++;
+            for (int threads = 1; threads <= 2; threads++) {
+                memcpy(kp, key, (size_t)n * sizeof *kp);
+                int32_t got = dl_parallel_places(threads, n, nk, kp, start);
+                int same = memcmp(kp, want, (size_t)n * sizeof *kp) == 0;
+                int runs = start[nk] == placed;
+                for (int32_t k = 0; k < nk && runs; k++)
+                    runs = start[k] == first[k] - count[k];
+                CHECK(got == placed && same && runs, "n=%d keys=%d, %d "
+                      "threads: %d placed of %d, places %s, runs %s",
+                      (int)n, (int)nk, threads, (int)got, (int)placed,
+                      same ? "right" : "wrong", runs ? "right" : "wrong");
+            }
+        }
+    free(key);
+    free(kp);
+    free(want);
+    free(start);
+    free(count);
+}
+
 int main(void)
 {
     test_contents();
     test_parallel_copy();
+    test_parallel_places();
     TEST_REPORT("test_bigmem");
 }
