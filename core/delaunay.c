@@ -1147,15 +1147,14 @@ static int sort_slots(dl_tri *t, int threads)
         goto done;
     if (t->spare_cap < live) {
         /* as large as the arrays now: the next build into them need not
-         * grow them */
+         * grow them. Fresh blocks: the old spare's contents are stale, a
+         * realloc would copy them. */
         size_t bytes = (size_t)t->cap_t * 4 * sizeof(int32_t);
-        int32_t *a = dl_big_realloc(t->spare_tet, bytes);
-        if (a == NULL)
-            goto done;
-        t->spare_tet = a;
-        if ((a = dl_big_realloc(t->spare_nbr, bytes)) == NULL)
-            goto done;
-        t->spare_nbr = a;
+        dl_tri_drop_spare(t);
+        t->spare_tet = dl_big_realloc(NULL, bytes);
+        t->spare_nbr = dl_big_realloc(NULL, bytes);
+        if (t->spare_tet == NULL || t->spare_nbr == NULL)
+            goto done; /* spare_cap stays 0: the next sort starts over */
         t->spare_cap = t->cap_t;
     }
     j.stage = 1;
