@@ -685,9 +685,9 @@ static int read_top(scan *sc, parse_state *st)
 
 static const char *const OPTION_NAMES[] = {
     "max_impact", "target_dihedral", "time_limit", "seed", "threads", "peel",
-    "snap_box"
+    "snap_box", "pass"
 };
-#define N_OPTIONS 7
+#define N_OPTIONS 8
 
 static int opt_number(const cJSON *it, const char *name, double *v,
                       dl_err *err)
@@ -727,7 +727,7 @@ static int apply_option(const cJSON *it, dl_options *o, unsigned *seen,
         echo(key, strlen(key), e);
         return dl_err_set(err, DL_EINPUT, "options.%s: unknown option "
                           "(known: max_impact, target_dihedral, time_limit,"
-                          " seed, threads, peel, snap_box)", e);
+                          " seed, threads, peel, snap_box, pass)", e);
     }
     if (*seen & (1u << k))
         return dl_err_set(err, DL_EINPUT, "options.%s: duplicate key", key);
@@ -750,10 +750,13 @@ static int apply_option(const cJSON *it, dl_options *o, unsigned *seen,
         if (!cJSON_IsBool(it))
             return dl_err_set(err, DL_EINPUT,
                               "options.%s: expected true or false", key);
+        int on = cJSON_IsTrue(it) ? 1 : 0;
         if (k == 5)
-            o->peel = cJSON_IsTrue(it) ? 1 : 0;
+            o->peel = on;
+        else if (k == 6)
+            o->snap_box = on;
         else
-            o->snap_box = cJSON_IsTrue(it) ? 1 : 0;
+            o->pass = on;
     }
     return rc;
 }

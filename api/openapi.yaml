@@ -473,12 +473,20 @@ components:
         seed:
           type: integer
           minimum: 0
+        threads:
+          description: accepted for the CLI's sake and ignored by the service, whose jobs each run on the daemon's --threads (the output does not depend on it)
+          type: integer
+          minimum: 0
         peel:
           description: bounded sets, remove hull slivers
           type: boolean
           default: true
         snap_box:
           description: bounded sets, move the points within their impact ball of a side of the bounding box onto a plane there, so that the side becomes a flat face (far fewer tets peeled; see the README); false leaves the boundary as it is
+          type: boolean
+          default: true
+        pass:
+          description: the paper's pass (its Section 5), which moves every point lying in a forbidden tube before the repair; false starts the repair from the original points (snapped ones excepted), faster on large periodic sets at modest targets, slower on bounded jittered sets at high targets (see the README)
           type: boolean
           default: true
 

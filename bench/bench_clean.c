@@ -2,14 +2,15 @@
  * TetGen's plain Delaunay of the same points, measured in the same run.
  * Usage: bench_clean FAMILY {periodic|bounded} N [--target D]
  *        [--time-limit S] [--threads T] [--max-impact F] [--seed S]
- *        [--tg-repeat R] [--no-probe] [--snap-box|--no-snap-box] [--tsv]
- *        [--header]
+ *        [--tg-repeat R] [--no-probe] [--no-pass] [--snap-box|--no-snap-box]
+ *        [--tsv] [--header]
  * FAMILY: jittered (jitter 0.3 cell) or poisson (or grid, uniform).
  * TetGen has no periodic mode, so for periodic sets the reference is TetGen's
  * plain (bounded) Delaunay of the same N points: the same work as the bulk
  * Delaunay a periodic engine has to beat, without the copies. --no-probe
  * makes the repair insert every candidate (dl_options.probe = 0): the same
- * output, for the probe's own speed-up.
+ * output, for the probe's own speed-up. --no-pass skips the paper's pass
+ * (dl_options.pass = 0).
  * Each measurement runs in its own forked child, so that its peak RSS
  * (VmHWM read right after dl_clean returns, else wait4's ru_maxrss) is that
  * computation's alone; results come back through a pipe. For bounded sets
@@ -91,7 +92,8 @@ static void usage(void)
     fprintf(stderr, "usage: bench_clean {jittered|poisson|grid|uniform|box} "
             "{periodic|bounded} N [--target D] [--time-limit S]\n"
             "       [--threads T] [--max-impact F] [--seed S] "
-            "[--tg-repeat R] [--snap-box|--no-snap-box] [--tsv] [--header]\n");
+            "[--tg-repeat R] [--no-probe] [--no-pass]\n"
+            "       [--snap-box|--no-snap-box] [--tsv] [--header]\n");
 }
 
 static int parse_double(const char *s, double *v)
@@ -144,6 +146,8 @@ static int parse_args(int argc, char **argv, args *a)
             a->tsv = 1;
         else if (strcmp(argv[i], "--header") == 0)
             a->header = 1;
+        else if (strcmp(argv[i], "--no-pass") == 0)
+            a->opt.pass = 0;
         else if (strcmp(argv[i], "--no-probe") == 0)
             a->opt.probe = 0;
         else if (strcmp(argv[i], "--snap-box") == 0)

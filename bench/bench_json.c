@@ -1,6 +1,7 @@
 /* bench_json.c: cost of the JSON wire format next to the geometry.
  * Usage: bench_json [FAMILY {periodic|bounded} N] [--target D]
- *        [--time-limit S] [--threads T] [--max-impact F] [--tsv] [--header]
+ *        [--time-limit S] [--threads T] [--max-impact F] [--no-pass]
+ *        [--snap-box|--no-snap-box] [--tsv] [--header]
  * (default: jittered periodic 1000000). Times, in memory (open_memstream,
  * so the disk does not enter the figures): printing the input point set,
  * parsing it back, validating it, the clean itself, printing the full
@@ -52,7 +53,8 @@ static void usage(void)
     fprintf(stderr, "usage: bench_json [{jittered|poisson|grid|uniform|box} "
             "{periodic|bounded} N] [--target D]\n"
             "       [--time-limit S] [--threads T] [--max-impact F] "
-            "[--tsv] [--header]\n");
+            "[--no-pass]\n"
+            "       [--snap-box|--no-snap-box] [--tsv] [--header]\n");
 }
 
 static int parse_option(args *a, const char *name, const char *val)
@@ -118,6 +120,11 @@ static int parse_args(int argc, char **argv, args *a)
             a->tsv = 1;
         else if (strcmp(argv[i], "--header") == 0)
             a->header = 1;
+        else if (strcmp(argv[i], "--no-pass") == 0)
+            a->opt.pass = 0;
+        else if (strcmp(argv[i], "--snap-box") == 0 ||
+                 strcmp(argv[i], "--no-snap-box") == 0)
+            a->opt.snap_box = strcmp(argv[i], "--snap-box") == 0;
         else if (strncmp(argv[i], "--", 2) == 0) {
             if (parse_option(a, argv[i], i + 1 < argc ? argv[i + 1] : NULL))
                 return -1;

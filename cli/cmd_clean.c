@@ -15,7 +15,8 @@
 static const char USAGE[] =
     "desliver clean IN [-o OUT] [--max-impact F] [--target-dihedral D] "
     "[--time-limit S] [--seed S] [--threads N] [--peel|--no-peel] "
-    "[--snap-box|--no-snap-box] [--quiet] [--progress-fd FD]";
+    "[--snap-box|--no-snap-box] [--pass|--no-pass] [--quiet] "
+    "[--progress-fd FD]";
 
 enum { F_IMPACT = 1, F_TARGET = 2, F_TIME = 4, F_SEED = 8, F_THREADS = 16,
        F_PEEL = 32 };
@@ -36,6 +37,7 @@ typedef struct clean_args {
     dl_options flags;   /* their values */
     int quiet, progress_fd, format;
     int snap_box;       /* 1 --snap-box, 0 --no-snap-box, -1 neither */
+    int pass;           /* 1 --pass, 0 --no-pass, -1 neither */
 } clean_args;
 
 /* One option (opt) of the command line. */
@@ -73,6 +75,9 @@ static int parse_option(cli_args *a, const char *opt, clean_args *c)
                strcmp(opt, "--no-snap-box") == 0) {
         c->snap_box = strcmp(opt, "--snap-box") == 0;
         rc = cli_args_flag(a);
+    } else if (strcmp(opt, "--pass") == 0 || strcmp(opt, "--no-pass") == 0) {
+        c->pass = strcmp(opt, "--pass") == 0;
+        rc = cli_args_flag(a);
     } else if (strcmp(opt, "--quiet") == 0 || strcmp(opt, "-q") == 0) {
         c->quiet = 1;
         rc = cli_args_flag(a);
@@ -104,6 +109,8 @@ static void apply_flags(const clean_args *c, dl_options *o)
         o->peel = c->flags.peel;
     if (c->snap_box >= 0)
         o->snap_box = c->snap_box;
+    if (c->pass >= 0)
+        o->pass = c->pass;
 }
 
 /* Flag values must be valid on their own (a usage error, exit 2), and the
@@ -214,6 +221,7 @@ int cli_clean(int argc, char **argv)
     memset(&c, 0, sizeof c);
     c.progress_fd = -1;
     c.snap_box = -1;
+    c.pass = -1;
     int rc = parse(argc, argv, &c);
     if (rc != CLI_OK)
         return rc == CLI_HELP ? CLI_OK : rc;

@@ -30,6 +30,7 @@ void dl_options_default(dl_options *o)
     o->threads = 0;
     o->peel = 1;
     o->snap_box = 1;
+    o->pass = 1;
     o->periodic = 0;
     o->box[0] = o->box[1] = o->box[2] = 1;
     o->probe = 1;
@@ -55,6 +56,9 @@ int dl_options_validate(const dl_options *o, dl_err *err)
     if (o->snap_box != 0 && o->snap_box != 1)
         return dl_err_set(err, DL_EINPUT, "snap_box = %d: must be 0 or 1",
                           o->snap_box);
+    if (o->pass != 0 && o->pass != 1)
+        return dl_err_set(err, DL_EINPUT, "pass = %d: must be 0 or 1",
+                          o->pass);
     for (int j = 0; o->periodic && j < 3; j++)
         if (!(o->box[j] > 0 && o->box[j] <= 1e30))
             return dl_err_set(err, DL_EINPUT, "box[%d] = %.17g: must be a "
@@ -299,12 +303,18 @@ static int run_phases(run *r, const double *xyz)
     }
     if ((rc = progress(r, "pass", 0)) != DL_OK)
         return rc;
-    if (e->phi > 0 && (rc = dl_pass_run(e)) != DL_OK)
+    int pass = e->phi > 0 && o->pass;
+    if (pass && (rc = dl_pass_run(e)) != DL_OK)
         return rc == DL_ECANCEL
                    ? dl_err_set(err, rc, "canceled during pass")
                    : dl_err_set(err, rc, "out of memory in the pass");
     phase_done(r, DL_PHASE_PASS);
-    rc = dl_space_rebuild(&e->sp, e->cur, o->seed, err);
+    /* without the pass only snapping moves points before the repair: the
+     * first build still holds when nothing snapped */
+    if (pass || e->phi == 0 || e->home != NULL)
+        rc = dl_space_rebuild(&e->sp, e->cur, o->seed, err);
+    else
+        dl_space_settle(&e->sp);
     if (rc != DL_OK)
         return rc;
     phase_done(r, DL_PHASE_REBUILD);

@@ -40,6 +40,12 @@ typedef struct dl_options {
                                side becomes a flat face and the slivers
                                under it go (box.c); 0 leaves the boundary as
                                it is; ignored when periodic */
+    int pass;               /* 1 (default): the paper's pass (Section 5)
+                               moves every point that lies in a forbidden
+                               tube before the repair; 0: the repair starts
+                               from the original points (snapped ones
+                               excepted), which at 1M points is faster and
+                               moves fewer points (README) */
     int periodic;           /* 0 bounded (default), 1 periodic */
     double box[3];          /* periodic cell, default 1,1,1 */
     int probe;              /* 1 (default): the repair scores a candidate by

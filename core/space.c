@@ -409,12 +409,15 @@ int dl_space_rebuild(dl_space *s, const double *xyz, uint64_t seed,
     dl_space_free(s);
     int rc = build_space(s, xyz, was.n, was.periodic, was.box, seed,
                          was.threads, was.tri, err);
-    /* the last build before the repair, which needs the memory for its
-     * copies */
-    if (s->tri != NULL)
-        dl_tri_drop_spare(s->tri);
+    dl_space_settle(s);
     s->label = was.label;
     return rc;
+}
+
+void dl_space_settle(dl_space *s)
+{
+    if (s->tri != NULL)
+        dl_tri_drop_spare(s->tri);
 }
 
 int dl_space_copy(const dl_space *s, dl_space *out, dl_err *err)

@@ -51,6 +51,11 @@ int dl_space_build(dl_space *s, const double *xyz, int32_t n, int periodic,
 int dl_space_rebuild(dl_space *s, const double *xyz, uint64_t seed,
                      dl_err *err);
 
+/* The last build before the repair is done: frees what only another
+ * build would use (the kernel's spare arrays), as the repair needs the
+ * memory for its copies. dl_space_rebuild ends with it. [fails: none] */
+void dl_space_settle(dl_space *s);
+
 void dl_space_free(dl_space *s);
 
 /* Is tet slot t (live, finite) a kept tet? [fails: none] */

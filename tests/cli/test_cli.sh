@@ -167,6 +167,25 @@ v=$(value max_impact_used o2.json)
 check "flag --max-impact 0.05 wins ($v)" \
     awk "BEGIN { exit !($v <= 0.05 * (1 + 1e-9) && $v > 0) }"
 
+# ---- the pass: --no-pass, or "pass": false in the file ------------------
+# with the repair stopped before its first move, only the pass moves points
+NR="--time-limit 0.000001 --quiet"
+expect 0 "clean --no-pass" "$BIN" clean p.json -o np1.json --no-pass $NR
+v=$(value moved_points np1.json)
+check "--no-pass: no point moved ($v)" test "$v" = 0
+expect 0 "clean --pass" "$BIN" clean p.json -o np2.json --pass $NR
+v=$(value moved_points np2.json)
+check "--pass: the pass moved points ($v)" test "$v" -gt 0
+sed 's/^{$/{ "options": {"pass": false},/' p.json > pp.json
+expect 0 "clean with \"pass\": false" "$BIN" clean pp.json -o np3.json $NR
+check "\"pass\": false = --no-pass" test "$(value moved_points np3.json)" = 0
+expect 0 "--pass over \"pass\": false" "$BIN" clean pp.json -o np4.json \
+    --pass $NR
+check "--pass wins" test "$(value moved_points np4.json)" -gt 0
+refuse 1 "options.pass: expected true or false" "\"pass\": 1 refused" \
+    sh -c "sed 's/^{\$/{ \"options\": {\"pass\": 1},/' p.json |
+           \"$BIN\" clean - -o np5.json"
+
 # ---- progress -----------------------------------------------------------
 expect 0 "progress fd" "$BIN" clean p.json -o pr.json --progress-fd 3 $CL \
     3>prog.txt

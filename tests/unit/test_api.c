@@ -550,6 +550,8 @@ static void test_bad_options(void)
         {"{\"threads\": \"2\"}", "options.threads: expected an integer"},
         {"{\"peel\": 1}", "options.peel: expected true or false"},
         {"{\"snap_box\": \"yes\"}", "options.snap_box: expected true or"},
+        {"{\"pass\": 0}", "options.pass: expected true or false"},
+        {"{\"pass\": true, \"pass\": false}", "options.pass: duplicate"},
         {"{\"seed\": 1, \"seed\": 2}", "options.seed: duplicate"},
         {"[1]", "options: expected an object"},
         {"{\"max_impact\": 0.7}", "options.max_impact = 0.69"},
@@ -562,7 +564,8 @@ static void test_bad_options(void)
     }
     /* good options apply; unknown top-level keys and escaped keys work */
     snprintf(buf, sizeof buf, "%s{\"max_impact\": 0.125, \"seed\": 42, "
-             "\"peel\": false, \"threads\": 3, \"snap_box\": true}, "
+             "\"peel\": false, \"threads\": 3, \"snap_box\": true, "
+             "\"pass\": false}, "
              "\"extra\": {\"x\": [1]}, "
              "\"p\\u0065riodic\": false}", p);
     dlj_doc doc;
@@ -570,7 +573,7 @@ static void test_bad_options(void)
     int rc = dlj_parse(buf, strlen(buf), &doc, &err);
     CHECK(rc == DL_OK && doc.opt.max_impact == 0.125 && doc.opt.seed == 42
           && doc.opt.peel == 0 && doc.opt.threads == 3
-          && doc.opt.snap_box == 1,
+          && doc.opt.snap_box == 1 && doc.opt.pass == 0,
           "options apply: %s", err.msg);
     CHECK(rc == DL_OK && dlj_doc_validate(&doc, &err) == DL_OK,
           "a valid document validates: %s", err.msg);

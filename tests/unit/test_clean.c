@@ -423,6 +423,60 @@ static void test_families(void)
     judge_family(&FAMILIES[3], 0.05, 0, 0);
 }
 
+/* Without the pass (dl_options.pass = 0) the repair starts from the
+ * original points: every oracle still holds, the target is met, and the
+ * result does not depend on the thread count. A repair cut short at once
+ * shows that the pass did not run: nothing moved, where the pass moves the
+ * points in its tubes. */
+static void test_without_pass(void)
+{
+    for (size_t i = 0; i < sizeof FAMILIES / sizeof FAMILIES[0]; i++) {
+        const family *f = &FAMILIES[i];
+        int32_t np = 0;
+        double *x = gen(f, 12, &np);
+        dl_options o;
+        dl_result res, other;
+        char label[64];
+        if (x == NULL)
+            continue;
+        options(&o, f->periodic, 0.2, 2);
+        o.pass = 0;
+        o.time_limit = 0;
+        snprintf(label, sizeof label, "%s, no pass", f->name);
+        if (run_clean(x, np, &o, &res, label)) {
+            CHECK(res.seconds[DL_PHASE_PASS] < 0.05 && res.repair_moves > 0,
+                  "%s: pass %.3f s, %d repair moves", label,
+                  res.seconds[DL_PHASE_PASS], (int)res.repair_moves);
+            check_impact(x, &res, &o, label);
+            check_delaunay(&res, 1, label);
+            check_quality(x, &res, &o, 1, label);
+            o.threads = 1;
+            if (run_clean(x, np, &o, &other, label)) {
+                CHECK(same_result(&res, &other), "%s: 1 thread differs "
+                      "from 2", label);
+                dl_result_free(&other);
+            }
+            o.threads = 2;
+            dl_result_free(&res);
+        }
+        if (f->periodic) {
+            o.time_limit = 1e-9; /* the repair stops before its first move */
+            for (int pass = 0; pass <= 1; pass++) {
+                o.pass = pass;
+                snprintf(label, sizeof label, "%s, pass %d, no repair",
+                         f->name, pass);
+                if (!run_clean(x, np, &o, &res, label))
+                    continue;
+                CHECK(res.repair_moves == 0 && (res.n_moved == 0) == !pass,
+                      "%s: %d points moved, %d by the repair", label,
+                      (int)res.n_moved, (int)res.repair_moves);
+                dl_result_free(&res);
+            }
+        }
+        free(x);
+    }
+}
+
 /* A jittered periodic set of n points cleaned on 2 threads, to target
  * (0: none) without a time limit: it must stop for the reason stop, pass
  * every oracle check, and give the same result on 1 thread. Returns 1 with
@@ -922,8 +976,12 @@ static void test_bad_options(void)
     options(&o, 0, 0.2, 1);
     o.threads = -2;
     expect_bad_option(&o, "threads");
+    options(&o, 0, 0.2, 1);
+    o.pass = 2;
+    expect_bad_option(&o, "pass");
     dl_options_default(&o);
     CHECK(o.max_impact == 0.2 && o.target_dihedral == 0 && o.peel == 1
+          && o.pass == 1 && o.snap_box == 1
           && o.periodic == 0 && o.threads == 0 && o.box[0] == 1
           && o.time_limit == 60, "defaults differ from clean.h");
     dl_err e = {0, ""};
@@ -988,6 +1046,7 @@ int main(void)
     test_bad_options();
     test_cancel();
     test_families();
+    test_without_pass();
     test_default_target();
     test_pair_moves();
     test_good_input();
