@@ -221,17 +221,9 @@ int32_t dl_tri_vertex_tet(const dl_tri *t, int32_t v) { return t->vtet[v]; }
 
 /* ---------- tet slots and the log ---------- */
 
-static int grow_tets(dl_tri *t, int32_t need)
+/* The slot arrays resized to hold cap slots, cap > t->cap_t. */
+static int resize_tets(dl_tri *t, int64_t cap)
 {
-    if (need <= t->cap_t)
-        return DL_OK;
-    if (need > MAX_TETS)
-        return DL_ERANGE;
-    int64_t cap = t->cap_t ? (int64_t)t->cap_t * 3 / 2 : 1024;
-    if (cap < need)
-        cap = need;
-    if (cap > MAX_TETS)
-        cap = MAX_TETS;
     int32_t *tet = dl_big_realloc(t->tet, (size_t)cap * 4 * sizeof *tet);
     if (tet == NULL)
         return DL_ENOMEM;
@@ -252,6 +244,36 @@ static int grow_tets(dl_tri *t, int32_t need)
     t->born = born;
     t->cap_t = (int32_t)cap;
     return DL_OK;
+}
+
+/* Room for need slots, growing by half at least: insertions ask for one
+ * slot more at a time. */
+static int grow_tets(dl_tri *t, int32_t need)
+{
+    if (need <= t->cap_t)
+        return DL_OK;
+    if (need > MAX_TETS)
+        return DL_ERANGE;
+    int64_t cap = t->cap_t ? (int64_t)t->cap_t * 3 / 2 : 1024;
+    if (cap < need)
+        cap = need;
+    if (cap > MAX_TETS)
+        cap = MAX_TETS;
+    return resize_tets(t, cap);
+}
+
+/* A build's first reservation, for np points: about 6.5 tets a point, so
+ * 7 leaves room. It is an estimate, so arrays within a sixteenth of it
+ * stay as they are: a rebuild after the pass may hold a few more periodic
+ * copies than the build before it, and resizing its arrays for them (1M
+ * Poisson-disk points: 490 slots over 8.3M) cost 0.6 s, a copy of 330 MB
+ * into new pages. */
+static int reserve_tets(dl_tri *t, int32_t np)
+{
+    int64_t want = np > 64 ? 7 * (int64_t)np : 512;
+    if (t->cap_t >= want - want / 16)
+        return DL_OK;
+    return want > MAX_TETS ? DL_ERANGE : resize_tets(t, want);
 }
 
 /* A fresh slot holding a b c d; neighbours are set by the caller. */
@@ -1051,7 +1073,7 @@ static int build_ordered(dl_tri *t, const double *xyz, int32_t np,
     int32_t q[4];
     if ((rc = first_simplex(t, order, np, q)) != DL_OK)
         return rc;
-    if ((rc = grow_tets(t, np > 64 ? 7 * np : 512)) != DL_OK ||
+    if ((rc = reserve_tets(t, np)) != DL_OK ||
         (rc = make_first_tet(t, q)) != DL_OK)
         return rc;
     uint8_t *side = NULL;

@@ -695,7 +695,9 @@ static void test_sort_tet(void)
  * makes, slot for slot, and passes the checker; moves after it work. */
 static void test_rebuild_sizes(void)
 {
-    static const int32_t sizes[] = {2000, 70000, 500, 30000, 4};
+    /* 74000 after 70000: within a sixteenth of the arrays, which a build
+     * keeps and then grows as it goes */
+    static const int32_t sizes[] = {2000, 70000, 74000, 500, 30000, 4};
     dl_err err = {0};
     dl_tri *t = dl_tri_new(&err);
     for (size_t k = 0; k < sizeof sizes / sizeof sizes[0]; k++) {
