@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bigmem.h"
 #include "parallel.h"
 
 void dl_mesh_free(dl_mesh *m)
@@ -266,7 +267,8 @@ int dl_mesh_sort(dl_mesh *m, int threads)
     if (m->nt == 0)
         return DL_OK;
     int32_t np = m->np > 0 ? m->np : 0;
-    sort_job j = {m, malloc((size_t)m->nt * sizeof *j.r),
+    /* 64 bytes a tet, written once in no cache-friendly order */
+    sort_job j = {m, dl_big_realloc(NULL, (size_t)m->nt * sizeof *j.r),
                   malloc((size_t)m->nt * sizeof(int32_t)),
                   malloc(((size_t)np + 1) * sizeof(int32_t)), 0, 0};
     int rc = DL_ENOMEM;
