@@ -58,6 +58,8 @@ struct dl_tri {
     ivec eused;
     int32_t *bmark;         /* removal: per local face, outer nbr + 1 */
     int32_t bmark_cap;
+    int32_t *lkey, *lval;   /* removal: link vertices by id (local_id) */
+    uint32_t lmask, lcap;
     dl_tri *local;          /* scratch triangulation of a link */
     tuple *tup;             /* replace: tets or faces by their vertices */
     int32_t tcap;
@@ -199,6 +201,8 @@ void dl_tri_free(dl_tri *t)
     free(t->ekey);
     free(t->eval);
     free(t->bmark);
+    free(t->lkey);
+    free(t->lval);
     free(t->tx_pxyz);
     free(t->tup);
     free(t->sph);
@@ -1321,9 +1325,33 @@ static int collect_star(dl_tri *t, int32_t v)
     }
 }
 
-/* Link vertices of the star (finite ones, in order of first appearance). */
+/* Link vertices of the star (finite ones, in order of first appearance),
+ * each also entered in an open-addressing table by id for local_id (-1
+ * empty, at most a sixth full: a star tet brings at most three): scans of
+ * the list took a sixth of a removal, quadratic in the link. */
+static inline uint32_t link_hash(const dl_tri *t, int32_t w)
+{
+    return ((uint32_t)w * 2654435761u >> 7) & t->lmask;
+}
+
 static int collect_link(dl_tri *t, int32_t v)
 {
+    uint32_t size = 64;
+    while (size < 6 * (uint32_t)t->star.n)
+        size *= 2;
+    if (size > t->lcap) {
+        int32_t *k = realloc(t->lkey, size * sizeof *k);
+        if (k == NULL)
+            return DL_ENOMEM;
+        t->lkey = k;
+        int32_t *x = realloc(t->lval, size * sizeof *x);
+        if (x == NULL)
+            return DL_ENOMEM;
+        t->lval = x;
+        t->lcap = size;
+    }
+    t->lmask = size - 1;
+    memset(t->lkey, 0xff, size * sizeof *t->lkey);
     t->link.n = 0;
     for (int32_t k = 0; k < t->star.n; k++) {
         const int32_t *tv = t->tet + 4 * (size_t)t->star.a[k];
@@ -1331,10 +1359,14 @@ static int collect_link(dl_tri *t, int32_t v)
             int32_t w = tv[i];
             if (w == v || w == DL_VINF)
                 continue;
-            int dup = 0;
-            for (int32_t j = 0; j < t->link.n && !dup; j++)
-                dup = t->link.a[j] == w;
-            if (!dup && ivec_push(&t->link, w) != DL_OK)
+            uint32_t h = link_hash(t, w);
+            while (t->lkey[h] != -1 && t->lkey[h] != w)
+                h = (h + 1) & t->lmask;
+            if (t->lkey[h] == w)
+                continue;
+            t->lkey[h] = w;
+            t->lval[h] = t->link.n;
+            if (ivec_push(&t->link, w) != DL_OK)
                 return DL_ENOMEM;
         }
     }
@@ -1345,9 +1377,10 @@ static int32_t local_id(const dl_tri *t, int32_t g)
 {
     if (g == DL_VINF)
         return DL_VINF;
-    for (int32_t j = 0; j < t->link.n; j++)
-        if (t->link.a[j] == g)
-            return j;
+    for (uint32_t h = link_hash(t, g); t->lkey[h] != -1;
+         h = (h + 1) & t->lmask)
+        if (t->lkey[h] == g)
+            return t->lval[h];
     return -3;
 }
 
