@@ -102,13 +102,25 @@ static void quality_task(void *arg, int32_t k)
 static void quality_threads(const dl_mesh *m, const dl_space *sp,
                             int threads, dl_quality *q)
 {
-    enum { BLOCK = 1 << 12 };
-    dl_tetq buf[BLOCK];
-    uint8_t use[BLOCK];
+    enum { SMALL = 1 << 10, LARGE = 1 << 16 };
+    dl_tetq small[SMALL];
+    uint8_t small_use[SMALL];
     int32_t total = m != NULL ? m->nt : dl_tri_nslots(sp->tri);
+    int32_t block = total > SMALL ? LARGE : SMALL;
+    dl_tetq *buf = block == LARGE ? malloc(LARGE * sizeof *buf) : small;
+    uint8_t *use = block == LARGE ? malloc(LARGE) : small_use;
+    if (buf == NULL || use == NULL) {
+        if (buf != small)
+            free(buf);
+        if (use != small_use)
+            free(use);
+        buf = small;
+        use = small_use;
+        block = SMALL;
+    }
     dl_quality_init(q);
-    for (int32_t first = 0; first < total; first += BLOCK) {
-        int32_t n = total - first < BLOCK ? total - first : BLOCK;
+    for (int32_t first = 0; first < total; first += block) {
+        int32_t n = total - first < block ? total - first : block;
         qblock b = {m, sp, first, buf, use};
         dl_parallel_for(threads, n, quality_task, &b);
         for (int32_t k = 0; k < n; k++)
@@ -116,6 +128,10 @@ static void quality_threads(const dl_mesh *m, const dl_space *sp,
                 dl_quality_add(q, &buf[k]);
     }
     dl_quality_finish(q);
+    if (buf != small) {
+        free(buf);
+        free(use);
+    }
 }
 
 static int count_threads(int requested)
