@@ -1212,6 +1212,58 @@ done:
     return rc;
 }
 
+/* A large build on two threads into a triangulation without a spare for
+ * its sort: the build on the caller's thread (job 0) while a second one
+ * (job 1) makes the spare and faults its pages in. The build's first
+ * rounds run on one core, and a sort into new memory spent 0.25 s of its
+ * 0.4 s waiting for the kernel to zero pages (1M points). */
+typedef struct build_job {
+    dl_tri *t;
+    const double *xyz;
+    const int32_t *order;
+    int32_t np;
+    int threads, rc;
+    int32_t *spare[2];
+    int64_t slots;
+} build_job;
+
+static void build_task(void *arg, int32_t k)
+{
+    build_job *j = arg;
+    if (k == 0) {
+        j->rc = build_ordered(j->t, j->xyz, j->np, j->order, j->threads);
+        return;
+    }
+    size_t bytes = (size_t)j->slots * 4 * sizeof(int32_t);
+    for (int a = 0; a < 2; a++) {
+        char *p = dl_big_realloc(NULL, bytes);
+        j->spare[a] = (int32_t *)p;
+        for (size_t b = 0; p != NULL && b < bytes; b += 4096)
+            p[b] = 0;
+    }
+}
+
+static int build_with_spare(dl_tri *t, const double *xyz, int32_t np,
+                            const int32_t *order, int threads)
+{
+    build_job j = {t, xyz, order, np, threads, DL_OK, {NULL, NULL},
+                   7 * (int64_t)np};
+    if (threads < 2 || np < PAR_MIN || t->spare_cap >= j.slots ||
+        j.slots > MAX_TETS)
+        return build_ordered(t, xyz, np, order, threads);
+    dl_parallel_halves(threads, build_task, &j);
+    if (j.spare[0] != NULL && j.spare[1] != NULL) {
+        dl_tri_drop_spare(t);
+        t->spare_tet = j.spare[0];
+        t->spare_nbr = j.spare[1];
+        t->spare_cap = (int32_t)j.slots;
+    } else {
+        free(j.spare[0]); /* sort_slots makes one */
+        free(j.spare[1]);
+    }
+    return j.rc;
+}
+
 int dl_tri_build(dl_tri *t, const double *xyz, int32_t np, uint64_t seed,
                  int threads, dl_err *err)
 {
@@ -1223,7 +1275,7 @@ int dl_tri_build(dl_tri *t, const double *xyz, int32_t np, uint64_t seed,
         return oom(err);
     int rc = dl_order_brio(xyz, np, seed, threads, order);
     if (rc == DL_OK)
-        rc = build_ordered(t, xyz, np, order, threads);
+        rc = build_with_spare(t, xyz, np, order, threads);
     if (rc == DL_OK)
         rc = sort_slots(t, threads);
     free(order);
