@@ -344,7 +344,7 @@ typedef struct pass_ctx {
     const dl_stars *st;
     const int32_t *col;
     const int32_t *members;
-    int32_t colour;
+    int32_t nmembers, colour;
     double cand[DL_NCAND][3];
 } pass_ctx;
 
@@ -412,11 +412,39 @@ static int gather_tori(const pass_ctx *c, int32_t p, double reach,
     return n;
 }
 
+/* A class's points lie far apart, so each star is a fresh set of cache
+ * misses, and gathering its tori waited on them (a third of the time
+ * placing takes at 1M points). The points some places ahead have their
+ * star lists requested, and those nearer their tets and neighbours, so
+ * that the misses overlap with this point's work: the 1M pass 3.03-3.08 s
+ * -> 2.86-2.87 s. (Their vertices' positions too made it slower.) */
+enum { AHEAD_TETS = 8, AHEAD_LIST = 16 };
+
+static void prefetch_ahead(const pass_ctx *c, int32_t k)
+{
+    if (k + AHEAD_LIST < c->nmembers) {
+        int32_t q = c->members[k + AHEAD_LIST];
+        __builtin_prefetch(c->st->start + q);
+        __builtin_prefetch(c->st->tet + c->st->start[q]);
+    }
+    if (k + AHEAD_TETS >= c->nmembers)
+        return;
+    const int32_t *tv = dl_tri_tets(c->e->sp.tri);
+    const int32_t *nb = dl_tri_nbrs(c->e->sp.tri);
+    int ns;
+    const int32_t *star = star_of(c->st, c->members[k + AHEAD_TETS], &ns);
+    for (int j = 0; j < ns && j < MAX_STAR; j++) {
+        __builtin_prefetch(tv + 4 * (size_t)star[j]);
+        __builtin_prefetch(nb + 4 * (size_t)star[j]);
+    }
+}
+
 static void place_point(void *arg, int32_t k)
 {
     pass_ctx *c = arg;
     dl_engine *e = c->e;
     int32_t p = c->members[k];
+    prefetch_ahead(c, k);
     double reach = dl_engine_reach(e, p);
     dl_circle tri[MAX_TRI];
     int nt = gather_tori(c, p, reach, tri);
@@ -488,10 +516,11 @@ int dl_pass_run(dl_engine *e)
     /* the fill shifted every start by one class: shift back */
     memmove(cstart + 1, cstart, (size_t)ncol * sizeof *cstart);
     cstart[0] = 0;
-    pass_ctx c = {e, &st, col, NULL, 0, {{0}}};
+    pass_ctx c = {e, &st, col, NULL, 0, 0, {{0}}};
     dl_candidates(c.cand);
     for (int32_t k = 0; k < ncol; k++) {
         c.members = members + cstart[k];
+        c.nmembers = cstart[k + 1] - cstart[k];
         c.colour = k;
         dl_parallel_for(e->threads, cstart[k + 1] - cstart[k], place_point,
                         &c);
