@@ -41,6 +41,10 @@ run_case pbox "poisson 2000 periodic 1220 2,1,1" "--target-dihedral 18" \
 run_case jb "jittered 1728 bounded 1221" "" "--min-dihedral 18"
 run_case pb "poisson 2000 bounded 1222" "" "--min-dihedral 18"
 run_case pbh "poisson 2000 bounded 1222" "--no-peel" "--hull"
+# without the paper's pass (the repair alone, from the original points)
+run_case jpn "jittered 1728 periodic 1223" "--target-dihedral 18 --no-pass" \
+    "--min-dihedral 18"
+run_case jbn "jittered 1728 bounded 1224" "--no-pass" "--min-dihedral 18"
 
 # Broken outputs the checker must refuse: each edit breaks one property.
 src=$tmp/jp.out.json

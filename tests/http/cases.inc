@@ -150,6 +150,11 @@ t_errors() {
         ' "options": {"colour": 1}}' >"$T_WORK/unknown.json"
     req POST "$D_URL/v1/jobs" --data-binary "@$T_WORK/unknown.json"
     check "unknown option: 422" eq "$R_CODE" 422
+    printf '%s' '{"points": [[0,0,0],[1,0,0],[0,1,0],[0,0,1]],' \
+        ' "options": {"pass": 1}}' >"$T_WORK/pass.json"
+    req POST "$D_URL/v1/jobs" --data-binary "@$T_WORK/pass.json"
+    check "pass: 1 refused: 422" eq "$R_CODE" 422
+    check "422 names pass" contains "$(jbody .detail)" "options.pass"
     req POST "$D_URL/v1/jobs" --data-binary ''
     check "empty body: 400" eq "$R_CODE" 400
     head -c 3000000 /dev/zero | tr '\0' ' ' >"$T_WORK/big.json"
