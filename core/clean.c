@@ -326,7 +326,9 @@ static int run_phases(run *r, const double *xyz)
                    : dl_err_set(err, rc, "out of memory in the pass");
     phase_done(r, DL_PHASE_PASS);
     /* without the pass only snapping moves points before the repair: the
-     * first build still holds when nothing snapped */
+     * first build still holds when nothing snapped (with phi 0 nothing
+     * moves either, but its output has always listed the tets in the
+     * rebuild's order, with the caller's seed) */
     if (pass || e->phi == 0 || e->home != NULL)
         rc = dl_space_rebuild(&e->sp, e->cur, o->seed, err);
     else

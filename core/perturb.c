@@ -424,7 +424,6 @@ static void prefetch_ahead(const pass_ctx *c, int32_t k)
 {
     if (k + AHEAD_LIST < c->nmembers) {
         int32_t q = c->members[k + AHEAD_LIST];
-        __builtin_prefetch(c->st->start + q);
         __builtin_prefetch(c->st->tet + c->st->start[q]);
     }
     if (k + AHEAD_TETS >= c->nmembers)
