@@ -37,7 +37,11 @@
 #include "engine_internal.h"
 #include "torus.h"
 
-#define REPAIR_CAND 24   /* candidates tried per vertex per attempt */
+#define REPAIR_CAND 32   /* candidates tried per vertex per attempt, every
+                          * DL_NCAND / REPAIR_CAND-th of the set (the value
+                          * was 24, which the division rounded to the same
+                          * step); 16, 12 and 63 were slower (BENCHMARKS.md,
+                          * run 21) */
 #define REPAIR_ROUNDS 1000
 #define REPAIR_STEP 3.0  /* degrees above the worst tet, without target */
 #define REPAIR_PATIENCE 5 /* rounds without progress before giving up */
