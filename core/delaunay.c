@@ -1109,6 +1109,34 @@ static int build_ordered(dl_tri *t, const double *xyz, int32_t np,
     return rc;
 }
 
+/* New blocks for a spare pair of slots slots each, with their pages
+ * faulted in when touch is set; both or neither. [fails: oom] */
+static int spare_blocks(int64_t slots, int touch, int32_t *b[2])
+{
+    size_t bytes = (size_t)slots * 4 * sizeof(int32_t);
+    for (int a = 0; a < 2; a++) {
+        char *p = dl_big_realloc(NULL, bytes);
+        b[a] = (int32_t *)p;
+        for (size_t k = 0; touch && p != NULL && k < bytes; k += 4096)
+            p[k] = 0;
+    }
+    if (b[0] != NULL && b[1] != NULL)
+        return DL_OK;
+    free(b[0]);
+    free(b[1]);
+    b[0] = b[1] = NULL;
+    return DL_ENOMEM;
+}
+
+/* Blocks from spare_blocks become t's spare, in place of the old one. */
+static void set_spare(dl_tri *t, int32_t *b[2], int32_t slots)
+{
+    dl_tri_drop_spare(t);
+    t->spare_tet = b[0];
+    t->spare_nbr = b[1];
+    t->spare_cap = slots;
+}
+
 /* The least finite vertex of a live tet. */
 static int32_t least_finite(const int32_t *v)
 {
@@ -1175,13 +1203,11 @@ static int sort_slots(dl_tri *t, int threads)
         /* as large as the arrays now: the next build into them need not
          * grow them. Fresh blocks: the old spare's contents are stale, a
          * realloc would copy them. */
-        size_t bytes = (size_t)t->cap_t * 4 * sizeof(int32_t);
+        int32_t *b[2];
         dl_tri_drop_spare(t);
-        t->spare_tet = dl_big_realloc(NULL, bytes);
-        t->spare_nbr = dl_big_realloc(NULL, bytes);
-        if (t->spare_tet == NULL || t->spare_nbr == NULL)
+        if (spare_blocks(t->cap_t, 0, b) != DL_OK)
             goto done; /* spare_cap stays 0: the next sort starts over */
-        t->spare_cap = t->cap_t;
+        set_spare(t, b, t->cap_t);
     }
     j.stage = 1;
     dl_parallel_halves(threads, slot_half, &j);
@@ -1234,13 +1260,8 @@ static void build_task(void *arg, int32_t k)
         j->rc = build_ordered(j->t, j->xyz, j->np, j->order, j->threads);
         return;
     }
-    size_t bytes = (size_t)j->slots * 4 * sizeof(int32_t);
-    for (int a = 0; a < 2; a++) {
-        char *p = dl_big_realloc(NULL, bytes);
-        j->spare[a] = (int32_t *)p;
-        for (size_t b = 0; p != NULL && b < bytes; b += 4096)
-            p[b] = 0;
-    }
+    (void)spare_blocks(j->slots, 1, j->spare); /* else sort_slots makes
+                                                * one */
 }
 
 static int build_with_spare(dl_tri *t, const double *xyz, int32_t np,
@@ -1252,15 +1273,8 @@ static int build_with_spare(dl_tri *t, const double *xyz, int32_t np,
         j.slots > MAX_TETS)
         return build_ordered(t, xyz, np, order, threads);
     dl_parallel_halves(threads, build_task, &j);
-    if (j.spare[0] != NULL && j.spare[1] != NULL) {
-        dl_tri_drop_spare(t);
-        t->spare_tet = j.spare[0];
-        t->spare_nbr = j.spare[1];
-        t->spare_cap = (int32_t)j.slots;
-    } else {
-        free(j.spare[0]); /* sort_slots makes one */
-        free(j.spare[1]);
-    }
+    if (j.spare[0] != NULL)
+        set_spare(t, j.spare, (int32_t)j.slots);
     return j.rc;
 }
 
