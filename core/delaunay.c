@@ -143,6 +143,19 @@ static inline int ivec_push(ivec *v, int32_t x)
     return DL_OK;
 }
 
+/* Room for n elements in v, whatever it holds. */
+static int ivec_reserve(ivec *v, int32_t n)
+{
+    if (n > v->cap) {
+        int32_t *a = realloc(v->a, (size_t)n * sizeof *a);
+        if (a == NULL)
+            return DL_ENOMEM;
+        v->a = a;
+        v->cap = n;
+    }
+    return DL_OK;
+}
+
 static void ivec_free(ivec *v)
 {
     free(v->a);
@@ -591,40 +604,49 @@ static int32_t edge_table(dl_tri *t, int32_t nfaces)
 }
 
 /* The tets in t->fresh all have their apex at position 3 and faces 0..2
- * still unlinked: link them to each other by the edge each face shares. */
+ * still unlinked: link them to each other by the edge each face shares.
+ * The table, the list and the counts are held in locals: the stores of
+ * link2 are int32 stores, which the compiler must otherwise assume may
+ * change t's fields, and reload them after each. */
 static int glue_fresh(dl_tri *t)
 {
-    int32_t size = edge_table(t, 3 * t->fresh.n);
-    if (size < 0)
+    /* face i of a fresh tet holds the apex and base edge (v[i+1], v[i+2]) */
+    static const int edge[3][2] = {{1, 2}, {2, 0}, {0, 1}};
+    int32_t nf = t->fresh.n;
+    int32_t size = edge_table(t, 3 * nf);
+    if (size < 0 || ivec_reserve(&t->eused, 3 * nf) != DL_OK)
         return DL_ENOMEM;
     uint32_t mask = (uint32_t)size - 1;
-    t->eused.n = 0;
-    for (int32_t k = 0; k < t->fresh.n; k++) {
-        int32_t s = t->fresh.a[k];
+    int64_t *ekey = t->ekey;
+    int32_t *eval = t->eval, *used = t->eused.a, nused = 0;
+    const int32_t *fresh = t->fresh.a;
+    int rc = DL_OK;
+    for (int32_t k = 0; k < nf && rc == DL_OK; k++) {
+        int32_t s = fresh[k];
         const int32_t *v = t->tet + 4 * (size_t)s;
+        int32_t w[3] = {v[0], v[1], v[2]};
         for (int i = 0; i < 3; i++) {
-            int32_t a = v[(i + 1) % 3], b = v[(i + 2) % 3];
+            int32_t a = w[edge[i][0]], b = w[edge[i][1]];
             if (a > b) { int32_t x = a; a = b; b = x; }
             int64_t key = ((int64_t)(a + 2) << 32) | (uint32_t)(b + 2);
             uint32_t h = (uint32_t)((uint64_t)key * 0x9E3779B97F4A7C15ull
                                     >> 40) & mask;
-            while (t->ekey[h] != -1 && t->ekey[h] != key)
+            while (ekey[h] != -1 && ekey[h] != key)
                 h = (h + 1) & mask;
-            if (t->ekey[h] == key) {
-                if (link2(t, 4 * s + i, t->eval[h]) != DL_OK)
-                    return DL_ENOMEM;
-                t->ekey[h] = -2; /* matched: a tombstone keeps probing */
+            if (ekey[h] == key) {
+                if ((rc = link2(t, 4 * s + i, eval[h])) != DL_OK)
+                    break;
+                ekey[h] = -2; /* matched: a tombstone keeps probing */
             } else {
-                t->ekey[h] = key;
-                t->eval[h] = 4 * s + i;
-                if (ivec_push(&t->eused, (int32_t)h) != DL_OK)
-                    return DL_ENOMEM;
+                ekey[h] = key;
+                eval[h] = 4 * s + i;
+                used[nused++] = (int32_t)h;
             }
         }
     }
-    for (int32_t k = 0; k < t->eused.n; k++)
-        t->ekey[t->eused.a[k]] = -1;
-    return DL_OK;
+    for (int32_t k = 0; k < nused; k++)
+        ekey[used[k]] = -1;
+    return rc;
 }
 
 /* ---------- insertion ---------- */
@@ -645,6 +667,12 @@ static int grow_cavity(dl_tri *t, int32_t c, const double *p, uint32_t in,
         return DL_ENOMEM;
     for (int32_t k = cav->n - 1; k < cav->n; k++) {
         int32_t s = cav->a[k];
+        for (int i = 0; i < 4; i++) {
+            int32_t n = t->nbr[4 * (size_t)s + i] >> 2;
+            __builtin_prefetch(t->tet + 4 * (size_t)n);
+            __builtin_prefetch(t->mark + n);
+            __builtin_prefetch(t->nbr + 4 * (size_t)n);
+        }
         for (int i = 0; i < 4; i++) {
             int32_t n = t->nbr[4 * (size_t)s + i] >> 2;
             if (foreign(t, n)) {
@@ -1703,19 +1731,6 @@ int dl_tri_move(dl_tri *t, int32_t v, const double p[3], dl_err *err)
 /* ---------- replaying a change ---------- */
 
 enum { TUPLE_FREE = INT32_MIN };
-
-/* Room for n elements in v, whatever it holds. */
-static int ivec_reserve(ivec *v, int32_t n)
-{
-    if (n > v->cap) {
-        int32_t *a = realloc(v->a, (size_t)n * sizeof *a);
-        if (a == NULL)
-            return DL_ENOMEM;
-        v->a = a;
-        v->cap = n;
-    }
-    return DL_OK;
-}
 
 /* v holds n copies of x. */
 static int ivec_fill(ivec *v, int32_t n, int32_t x)
