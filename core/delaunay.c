@@ -605,12 +605,17 @@ static int32_t edge_table(dl_tri *t, int32_t nfaces)
 
 /* The tets in t->fresh all have their apex at position 3 and faces 0..2
  * still unlinked: link them to each other by the edge each face shares.
- * The table, the list and the counts are held in locals: the stores of
- * link2 are int32 stores, which the compiler must otherwise assume may
- * change t's fields, and reload them after each. */
+ * Their bases (vertices 0, 1, 2) are oriented alike as seen from the apex,
+ * so two neighbours run their shared edge in opposite directions: every
+ * face enters its base edge directed, then finds its partner under the
+ * reversed one. An undirected table had to decide per edge whether it was
+ * the first or the second to come, and which end was the smaller: coin
+ * flips that the branch predictor lost, a quarter of a build's time. The
+ * table and the counts live in locals, as link's int32 stores could
+ * otherwise change t's fields for all the compiler knows. */
 static int glue_fresh(dl_tri *t)
 {
-    /* face i of a fresh tet holds the apex and base edge (v[i+1], v[i+2]) */
+    /* face i of a fresh tet holds the apex and base edge v[i+1] -> v[i+2] */
     static const int edge[3][2] = {{1, 2}, {2, 0}, {0, 1}};
     int32_t nf = t->fresh.n;
     int32_t size = edge_table(t, 3 * nf);
@@ -620,28 +625,39 @@ static int glue_fresh(dl_tri *t)
     int64_t *ekey = t->ekey;
     int32_t *eval = t->eval, *used = t->eused.a, nused = 0;
     const int32_t *fresh = t->fresh.a;
+    for (int32_t k = 0; k < nf; k++) {
+        int32_t s = fresh[k];
+        const int32_t *v = t->tet + 4 * (size_t)s;
+        for (int i = 0; i < 3; i++) {
+            int64_t key = ((int64_t)(v[edge[i][0]] + 2) << 32) |
+                          (uint32_t)(v[edge[i][1]] + 2);
+            uint32_t h = (uint32_t)((uint64_t)key * 0x9E3779B97F4A7C15ull
+                                    >> 40) & mask;
+            while (ekey[h] != -1)
+                h = (h + 1) & mask;
+            ekey[h] = key;
+            eval[h] = 4 * s + i;
+            used[nused++] = (int32_t)h;
+        }
+    }
     int rc = DL_OK;
     for (int32_t k = 0; k < nf && rc == DL_OK; k++) {
         int32_t s = fresh[k];
         const int32_t *v = t->tet + 4 * (size_t)s;
-        int32_t w[3] = {v[0], v[1], v[2]};
         for (int i = 0; i < 3; i++) {
-            int32_t a = w[edge[i][0]], b = w[edge[i][1]];
-            if (a > b) { int32_t x = a; a = b; b = x; }
-            int64_t key = ((int64_t)(a + 2) << 32) | (uint32_t)(b + 2);
+            int64_t key = ((int64_t)(v[edge[i][1]] + 2) << 32) |
+                          (uint32_t)(v[edge[i][0]] + 2);
             uint32_t h = (uint32_t)((uint64_t)key * 0x9E3779B97F4A7C15ull
                                     >> 40) & mask;
-            while (ekey[h] != -1 && ekey[h] != key)
+            while (ekey[h] != key && ekey[h] != -1)
                 h = (h + 1) & mask;
-            if (ekey[h] == key) {
-                if ((rc = link2(t, 4 * s + i, eval[h])) != DL_OK)
-                    break;
-                ekey[h] = -2; /* matched: a tombstone keeps probing */
-            } else {
-                ekey[h] = key;
-                eval[h] = 4 * s + i;
-                used[nused++] = (int32_t)h;
+            if (ekey[h] == -1) {
+                rc = DL_EINTERNAL; /* the fresh tets do not close up */
+                break;
             }
+            /* each face writes its own side: the partner writes the other */
+            if ((rc = nbr_set(t, 4 * s + i, eval[h])) != DL_OK)
+                break;
         }
     }
     for (int32_t k = 0; k < nused; k++)
