@@ -15,10 +15,17 @@ SAN     ?=
 OPT     ?= -O2
 WARN    := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes \
            -Wmissing-prototypes -Wwrite-strings
+# Link-time optimisation in the plain build (not the sanitizer builds):
+# the kernel's calls into the predicates and the repair's into the
+# quality measures cross files, and inlining them took 4-6% off the 1M
+# build and the repair, with the same bits out (BENCHMARKS.md, run 22).
+# gcc-ar indexes the archives' LTO objects.
+LTO     ?= $(if $(SAN),,-flto=auto)
+AR      := $(if $(LTO),gcc-ar,ar)
 CFLAGS  := -std=c11 $(OPT) -g $(WARN) -D_DEFAULT_SOURCE -D_GNU_SOURCE \
-           -MMD -MP -pthread $(SAN) $(EXTRA_CFLAGS)
+           -MMD -MP -pthread $(SAN) $(LTO) $(EXTRA_CFLAGS)
 CXXFLAGS:= -std=c++11 $(OPT) -g -Wall -Wextra -MMD -MP -pthread $(SAN)
-LDFLAGS := -pthread $(SAN)
+LDFLAGS := -pthread $(SAN) $(LTO)
 LIBS    := -lcjson -lmicrohttpd -lm
 TESTLIBS:= -ltet -lstdc++ -lgmp
 
@@ -59,11 +66,11 @@ $(BUILD)/%.o: %.cpp
 	$(CXX) $(CXXFLAGS) -Icore -c $< -o $@
 
 $(CORE_LIB): $(call obj,$(CORE_SRC))
-	ar rcs $@ $^
+	$(AR) rcs $@ $^
 $(API_LIB): $(call obj,$(API_SRC))
-	ar rcs $@ $^
+	$(AR) rcs $@ $^
 $(SERVER_LIB): $(call obj,$(SERVER_SRC))
-	ar rcs $@ $^
+	$(AR) rcs $@ $^
 
 LAYERS := $(SERVER_LIB) $(API_LIB) $(CORE_LIB)
 

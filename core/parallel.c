@@ -192,12 +192,17 @@ static void copy_part(void *arg, int32_t k)
 
 void dl_parallel_copy(int threads, void *dst, const void *src, size_t n)
 {
-    size_t parts = (n + COPY_PART - 1) / COPY_PART;
-    copy_job j = {dst, src, n};
-    /* a failed start leaves some parts undone: copying all again is
-     * harmless, the source does not change */
-    if (n > 0 && (parts > INT32_MAX ||
-                  dl_parallel_for(threads, (int32_t)parts, copy_part, &j) !=
-                      DL_OK))
-        memcpy(dst, src, n);
+    /* dl_parallel_for counts parts in int32_t: a copy of more is done in
+     * runs of at most that many */
+    const size_t run = (size_t)INT32_MAX * COPY_PART;
+    for (size_t at = 0; at < n; at += run) {
+        copy_job j = {(char *)dst + at, (const char *)src + at,
+                      n - at < run ? n - at : run};
+        int32_t parts = (int32_t)((j.n + COPY_PART - 1) / COPY_PART);
+        /* a failed start leaves some parts undone: copying them all again
+         * is harmless, the source does not change */
+        if (dl_parallel_for(threads, parts, copy_part, &j) != DL_OK)
+            for (int32_t k = 0; k < parts; k++)
+                copy_part(&j, k);
+    }
 }
