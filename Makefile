@@ -12,13 +12,16 @@ CXX     ?= g++
 BUILD   ?= build
 BIN     ?= $(BUILD)/bin
 SAN     ?=
-OPT     ?= -O2
+# -O3 in the plain build: the pass 16%, the builds 5-9% and the repair 5%
+# faster at 1M points than -O2, the same bits (BENCHMARKS.md, run 22);
+# the sanitizer builds keep -O2 (the ThreadSanitizer one sets -O1).
+OPT     ?= $(if $(SAN),-O2,-O3)
 WARN    := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes \
            -Wmissing-prototypes -Wwrite-strings
 # Link-time optimisation in the plain build (not the sanitizer builds):
 # the kernel's calls into the predicates and the repair's into the
 # quality measures cross files, and inlining them took 4-6% off the 1M
-# build and the repair, with the same bits out (BENCHMARKS.md, run 22).
+# build and the repair, the same bits out (BENCHMARKS.md, run 22).
 # gcc-ar indexes the archives' LTO objects.
 LTO     ?= $(if $(SAN),,-flto=auto)
 AR      := $(if $(LTO),gcc-ar,ar)
