@@ -65,9 +65,14 @@
                            * 100k jittered cube: 1.2% at the first stall,
                            * the second comes 45 s later) */
 #define REPAIR_HAND_SHARE 0.02
-#define REPAIR_LOSE_LATE 2 /* and however many they are after this many (a
-                           * 10k jittered cube: 3.3% at the first stall,
-                           * 2.7% at the second) */
+#define REPAIR_LOSE_LATE 2 /* and when they are at most REPAIR_LATE_SHARE
+                           * after this many (a 10k jittered cube: 3.3% at
+                           * the first stall, 2.7% at the second) */
+#define REPAIR_LATE_SHARE 0.029 /* under the 3% that issue 2 allows */
+#define REPAIR_LOSE_LAST 3 /* and however many they are after this many
+                           * (an unseen 10k jittered cube: 3.09% peeled
+                           * at the second stall, 2.85% at the third, in
+                           * 1.6 times the time) */
 #define REPAIR_LOSE_ANY REPAIR_PATIENCE_SLIVER /* stalled rounds before the
                            * stuck tets out of peeling's reach are given up
                            * (which leaves them in the mesh) rather than
@@ -1727,7 +1732,9 @@ static int lose_stuck(repair *r, double worst, int stalled, int *rc)
      * after it would spend their time on tets peeling takes anyway, while
      * where it would take many (the outer layer is a larger share of a
      * smaller set) another round still saves some of them */
-    double share = stalled >= REPAIR_LOSE_LATE ? 1.0 : REPAIR_HAND_SHARE;
+    double share = stalled >= REPAIR_LOSE_LAST   ? 1.0
+                   : stalled >= REPAIR_LOSE_LATE ? REPAIR_LATE_SHARE
+                                                 : REPAIR_HAND_SHARE;
     int32_t gone = give_up(r, bar, 0, share);
     if (gone == 0 && stalled >= REPAIR_LOSE_ANY) /* out of peeling's reach */
         gone = give_up(r, worst + PAIR_BAND, 1, 1.0);

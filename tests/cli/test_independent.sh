@@ -45,6 +45,11 @@ run_case pbh "poisson 2000 bounded 1222" "--no-peel" "--hull"
 run_case jpn "jittered 1728 periodic 1223" "--target-dihedral 18 --no-pass" \
     "--min-dihedral 18"
 run_case jbn "jittered 1728 bounded 1224" "--no-pass" "--min-dihedral 18"
+# issue 2's share of peeled tets, on a 10k cube that came out at 3.09%
+# before the repair waited a third stalled round when peeling would take
+# more than 2.9% (REPAIR_LATE_SHARE)
+run_case jb10k "jittered 10000 bounded 8803" "--time-limit 0" \
+    "--min-dihedral 18 --max-peeled 0.03"
 
 # Broken outputs the checker must refuse: each edit breaks one property.
 src=$tmp/jp.out.json

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
 """check.py IN.json OUT.json [--min-dihedral D] [--max-impact F] [--hull]
+                [--max-peeled S]
 
 An oracle that shares no code with desliver: plain Python, its own
 geometry, its own nearest-neighbour search. It checks a `desliver clean`
@@ -16,7 +17,9 @@ output against the input it came from:
 - with --hull (bounded, no peeling): every point is a vertex, and the
   boundary faces close up and are locally convex, so the tets tile the
   convex hull;
-- with --min-dihedral D: no tet below D degrees.
+- with --min-dihedral D: no tet below D degrees;
+- with --max-peeled S: the output's own count of peeled tets is at most
+  the share S of the tets before peeling (its tets plus the peeled ones).
 
 Prints one line of figures; exits 1 on the first class of failure found
 (all failures are listed)."""
@@ -269,7 +272,7 @@ def check_impact(inp, out, phi, fails):
 
 def main(argv):
     args = argv[1:]
-    opt = {'--min-dihedral': None, '--max-impact': 0.2}
+    opt = {'--min-dihedral': None, '--max-impact': 0.2, '--max-peeled': None}
     hull = '--hull' in args
     for k in opt:
         if k in args:
@@ -297,6 +300,11 @@ def main(argv):
     if opt['--min-dihedral'] is not None and worst < opt['--min-dihedral']:
         fails.append('min dihedral %.6f below %g' % (worst,
                                                       opt['--min-dihedral']))
+    peeled = out.get('peeled', 0)
+    share = peeled / float(len(m.tets) + peeled) if m.tets else 0.0
+    if opt['--max-peeled'] is not None and share > opt['--max-peeled']:
+        fails.append('%d tets peeled, %.4f of them, above %g'
+                     % (peeled, share, opt['--max-peeled']))
     print('tets %d  volume %.12f  min dihedral %.4f  impact %.6f  moved %d  '
           'peeled %s  worst insphere %.2e' % (len(m.tets), vol, worst, impact,
                                               moved, out.get('peeled'), ins))
