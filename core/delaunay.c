@@ -611,7 +611,7 @@ static int32_t edge_table(dl_tri *t, int32_t nfaces)
  * reversed one. An undirected table had to decide per edge whether it was
  * the first or the second to come, and which end was the smaller: coin
  * flips that the branch predictor lost, a quarter of a build's time. The
- * table and the counts live in locals, as link's int32 stores could
+ * table and the counts live in locals, as nbr_set's int32 stores could
  * otherwise change t's fields for all the compiler knows. */
 static int glue_fresh(dl_tri *t)
 {
