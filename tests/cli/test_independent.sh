@@ -45,6 +45,9 @@ run_case pbh "poisson 2000 bounded 1222" "--no-peel" "--hull"
 run_case jpn "jittered 1728 periodic 1223" "--target-dihedral 18 --no-pass" \
     "--min-dihedral 18"
 run_case jbn "jittered 1728 bounded 1224" "--no-pass" "--min-dihedral 18"
+# a curved hull, which no box face straightens: its flat tets go to
+# peeling (about 8% of them at this size), and the rest must reach the bar
+run_case pball "poisson 4000 ball 1227" "" "--min-dihedral 18"
 # issue 2's share of peeled tets, on a 10k cube that came out at 3.09%
 # before the repair waited a third stalled round when peeling would take
 # more than 2.9% (REPAIR_LATE_SHARE)

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""gen.py {jittered|poisson} N {periodic|bounded} SEED [BOX] OUT.json
+"""gen.py {jittered|poisson} N {periodic|bounded|ball} SEED [BOX] OUT.json
 
 Point sets made without desliver's generators (Python's own random), so
 that the engine is also judged on inputs it was not tuned on:
@@ -8,6 +8,8 @@ that the engine is also judged on inputs it was not tuned on:
 - poisson: dart throwing with minimum distance (0.5 / N)^(1/3) (periodic
   distances wrap), until N points or 100000 misses in a row.
 BOX (periodic only) is lx,ly,lz; the points are scaled into it.
+ball: the bounded set's points inside the ball inscribed in the unit cube
+(about 52% of N), a curved hull that no box face straightens.
 Coordinates are written with %.17g, so they reach desliver exactly."""
 import math
 import random
@@ -59,6 +61,8 @@ def main(argv):
     box = [float(x) for x in argv[5].split(',')] if len(argv) == 7 else None
     rng = random.Random(seed)
     pts = jittered(n, rng) if kind == 'jittered' else poisson(n, periodic, rng)
+    if mode == 'ball':
+        pts = [p for p in pts if sum((x - 0.5) ** 2 for x in p) <= 0.25]
     if box:
         # scaled, then kept inside [0, box): rounding may land on box
         pts = [[min(p[a] * box[a], math.nextafter(box[a], 0)) for a in range(3)]

@@ -2,10 +2,12 @@
  * call behind the C interface of tetgen_bridge.h.
  * Switches: Q quiet; J keep every input vertex in input order (no
  * jettisoning, so output indices are input indices); z 0-based indices.
- * No p/q/a: the plain Delaunay tetrahedralization of the points. */
+ * No p/q/a: the plain Delaunay tetrahedralization of the points, but for
+ * tg_quality_cube, which meshes a cube as a mesh generator would. */
 #define TETLIBRARY
 #include <tetgen.h>
 
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -80,6 +82,60 @@ extern "C" int tg_delaunay(const double *xyz, int32_t np, int32_t **tets,
     } catch (...) {
         /* TetGen reports failure by throwing (terminatetetgen under
          * TETLIBRARY); std::bad_alloc lands here too. */
+        rc = -1;
+    }
+    return rc;
+}
+
+/* The cube as a piecewise linear complex: its 8 corners (bit k of i is
+ * coordinate k) and its 6 square facets. */
+static void cube_plc(tetgenio &in)
+{
+    static const int facet[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                    {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    in.firstnumber = 0;
+    in.numberofpoints = 8;
+    in.pointlist = new REAL[24];
+    for (int i = 0; i < 8; i++)
+        for (int k = 0; k < 3; k++)
+            in.pointlist[3 * i + k] = (i >> k) & 1;
+    in.numberoffacets = 6;
+    in.facetlist = new tetgenio::facet[6];
+    for (int f = 0; f < 6; f++) {
+        tetgenio::facet *fa = &in.facetlist[f];
+        tetgenio::init(fa);
+        fa->numberofpolygons = 1;
+        fa->polygonlist = new tetgenio::polygon[1];
+        tetgenio::init(fa->polygonlist);
+        fa->polygonlist[0].numberofvertices = 4;
+        fa->polygonlist[0].vertexlist = new int[4];
+        memcpy(fa->polygonlist[0].vertexlist, facet[f], sizeof facet[f]);
+    }
+}
+
+extern "C" int tg_quality_cube(double max_volume, double **xyz, int32_t *np)
+{
+    *xyz = NULL;
+    *np = 0;
+    if (!(max_volume > 0))
+        return -1;
+    int rc = -1;
+    try {
+        tetgenio in, out;
+        cube_plc(in);
+        char sw[64];
+        snprintf(sw, sizeof sw, "Qpq1.2a%.17g", max_volume);
+        tetrahedralize(sw, &in, &out);
+        int32_t n = out.numberofpoints;
+        double *x = n >= 4 ? (double *)malloc(3 * (size_t)n * sizeof *x)
+                           : NULL;
+        if (x != NULL) {
+            memcpy(x, out.pointlist, 3 * (size_t)n * sizeof *x);
+            *xyz = x;
+            *np = n;
+            rc = 0;
+        }
+    } catch (...) {
         rc = -1;
     }
     return rc;

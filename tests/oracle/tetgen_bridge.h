@@ -33,6 +33,14 @@ int tg_delaunay(const double *xyz, int32_t np, int32_t **tets, int32_t *nt,
 int tg_periodic_delaunay(const double *xyz, int32_t np, const double box[3],
                          int32_t **tets, int8_t **offs, int32_t *nt);
 
+/* The points of TetGen's own quality mesh of the unit cube [0,1]^3
+ * (switches pq1.2a<max_volume>: radius-edge ratio at most 1.2, no tet
+ * above max_volume), as a mesh generator hands them to a user: the points
+ * on the cube's faces lie exactly on them, and nothing stops slivers. On
+ * success *xyz is a new malloc'd array of 3 * *np coordinates. Returns 0,
+ * or -1 when TetGen failed or ran out of memory (*xyz = NULL, *np = 0). */
+int tg_quality_cube(double max_volume, double **xyz, int32_t *np);
+
 #ifdef __cplusplus
 }
 #endif

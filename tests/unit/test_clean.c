@@ -8,7 +8,8 @@
  * issue's 3% is not met, see the README), quality.before equal to the
  * quality of dl_delaunay of the originals, determinism across thread
  * counts, good input (a grid) never returned worse than it came, the
- * faces of a box-shaped set kept flat and whole, and every bad input
+ * faces of a box-shaped set kept flat and whole (a mesh generator's
+ * points too: TetGen's quality mesh of a cube), and every bad input
  * refused with its code and a message. */
 #include <math.h>
 #include <stdint.h>
@@ -598,10 +599,37 @@ static void test_good_input(void)
     }
 }
 
-/* Box faces stay flat: every coordinate that was 0 or 1 is kept, nothing
- * is peeled, the output fills the box (volumes sum to 1, and it is the
- * Delaunay triangulation of the convex hull of its points), and the
- * target holds. Without pinning, a tenth of the tets went to peeling. */
+/* A box-shaped set's output: every coordinate that was 0 or 1 is kept,
+ * nothing is peeled, the output fills the box (volumes sum to 1, and it
+ * is the Delaunay triangulation of the convex hull of its points), the
+ * impact bound holds and no tet is below the target. */
+static void check_box_output(const double *x, int32_t np, const dl_options *o,
+                             const dl_result *res, const char *label)
+{
+    const dl_mesh *m = &res->mesh;
+    char msg[CHK_MSG] = "";
+    long kept = 0, on = 0;
+    for (int32_t i = 0; i < 3 * np; i++)
+        if (x[i] == 0.0 || x[i] == 1.0) {
+            on++;
+            kept += m->xyz[i] == x[i];
+        }
+    CHECK(kept == on, "%s: %ld of %ld face coordinates moved", label,
+          on - kept, on);
+    CHECK(res->n_peeled == 0, "%s: %d tets peeled", label,
+          (int)res->n_peeled);
+    CHECK(chk_delaunay(m, CHK_HULL, msg) == 0, "%s: %s", label, msg);
+    double sum = 0;
+    CHECK(chk_volume(m, &sum, NULL, msg) == 0 && fabs(sum - 1) < 1e-9,
+          "%s: volume %.17g, want 1 (%s)", label, sum, msg);
+    check_impact(x, res, o, label);
+    double after = chk_min_dihedral(m, NULL);
+    CHECK(after >= TARGET, "%s: min dihedral %.6f < %.1f", label, after,
+          TARGET);
+}
+
+/* Box faces stay flat (check_box_output). Without pinning, a tenth of the
+ * tets went to peeling. */
 static void test_box_faces(void)
 {
     int32_t np = 0;
@@ -616,26 +644,34 @@ static void test_box_faces(void)
     options(&o, 0, 0.2, 2);
     o.time_limit = 30;
     if (run_clean(x, np, &o, &res, "box faces")) {
-        const dl_mesh *m = &res.mesh;
-        char msg[CHK_MSG] = "";
-        long kept = 0, on = 0;
-        for (int32_t i = 0; i < 3 * np; i++)
-            if (x[i] == 0.0 || x[i] == 1.0) {
-                on++;
-                kept += m->xyz[i] == x[i];
-            }
-        CHECK(kept == on, "box faces: %ld of %ld face coordinates moved",
-              on - kept, on);
-        CHECK(res.n_peeled == 0, "box faces: %d tets peeled",
-              (int)res.n_peeled);
-        CHECK(chk_delaunay(m, CHK_HULL, msg) == 0, "box faces: %s", msg);
-        double sum = 0;
-        CHECK(chk_volume(m, &sum, NULL, msg) == 0 && fabs(sum - 1) < 1e-9,
-              "box faces: volume %.17g, want 1 (%s)", sum, msg);
-        check_impact(x, &res, &o, "box faces");
-        double after = chk_min_dihedral(m, NULL);
-        CHECK(after >= TARGET, "box faces: min dihedral %.6f < %.1f", after,
-              TARGET);
+        check_box_output(x, np, &o, &res, "box faces");
+        dl_result_free(&res);
+    }
+    free(x);
+}
+
+/* What a CAD pipeline hands over: the points of a mesh generator's
+ * quality mesh (TetGen's own, of the unit cube, radius-edge ratio at most
+ * 1.2), whose face points lie exactly on the cube's faces and whose
+ * Delaunay tets include slivers (0.2 degrees). With the CLI's defaults,
+ * no time limit: the faces stay flat and whole, as for test_box_faces, and
+ * no tet is below 18 degrees (the worst ends near 30). */
+static void test_mesher_points(void)
+{
+    int32_t np = 0;
+    double *x = NULL;
+    CHECK(tg_quality_cube(test_fast() ? 3e-4 : 3e-5, &x, &np) == 0 &&
+          np > 1000, "TetGen's quality mesh of the cube: %d points", (int)np);
+    if (x == NULL)
+        return;
+    dl_options o;
+    dl_result res;
+    no_target(&o, 0.2);
+    if (run_clean(x, np, &o, &res, "mesher's points")) {
+        CHECK(res.before.min_dihedral.min < 5, "mesher's points: "
+              "min dihedral %.2f before: no sliver to remove",
+              res.before.min_dihedral.min);
+        check_box_output(x, np, &o, &res, "mesher's points");
         dl_result_free(&res);
     }
     free(x);
@@ -1051,6 +1087,7 @@ int main(void)
     test_pair_moves();
     test_good_input();
     test_box_faces();
+    test_mesher_points();
     test_far_from_origin();
     test_default_bar();
     test_stall_below_sliver_bar();
