@@ -176,6 +176,8 @@ typedef struct repair {
     atomic_int next; /* next run to take */
     uint32_t epoch;  /* counts the colours and sweeps */
     uint32_t *moved; /* per point: epoch << 3 | worker, of its last move */
+    int32_t *nbad_at; /* per point: how many of the round's bad tets it is a
+                       * vertex of */
     int32_t nlost;   /* bounded: tets given up to peeling */
     double *climb_pos; /* snapped faces: the positions when the climb
                         * ended (3n), its skin and the worst tet outside
@@ -1146,6 +1148,10 @@ static int collect_bad(repair *r, double thr)
         n++;
     }
     qsort(b, (size_t)n, sizeof *b, cmp_bad);
+    memset(r->nbad_at, 0, (size_t)r->e->n * sizeof *r->nbad_at);
+    for (int32_t j = 0; j < n; j++)
+        for (int m = 0; m < 4; m++)
+            r->nbad_at[w->sp.orig[b[j].v[m]]]++;
     free(r->b);
     r->b = b;
     r->nbad = n;
@@ -1248,6 +1254,30 @@ static int repair_by_pairs(const repair *r, worker *w, const int32_t k[3],
     return 1;
 }
 
+/* A bad tet's own vertices v[0..4) (finite), those in most of the
+ * round's bad tets first, ties in vertex order: a move stops only at a
+ * candidate that lifts every tet it changes to the aim, so moving such a
+ * vertex mends its other bad tets too (100k jittered periodic points at
+ * target 18: 30,358 moves instead of 35,671, 5% less repair time; 1M at
+ * target 15: 187,306 instead of 229,259, 9% less). Not with snapped faces:
+ * there those vertices are mostly pinned to a face, where they move within
+ * its plane only, and three unseen 10k jittered cubes took 12-24%
+ * longer. The counts
+ * come from the round's list, so every copy agrees. */
+static void most_bad_first(const repair *r, const worker *w, int32_t v[4])
+{
+    if (r->e->fix != NULL)
+        return;
+    const int32_t *o = w->sp.orig;
+    for (int a = 1; a < 4; a++)
+        for (int c = a; c > 0 && r->nbad_at[o[v[c]]] >
+                                     r->nbad_at[o[v[c - 1]]]; c--) {
+            int32_t x = v[c];
+            v[c] = v[c - 1];
+            v[c - 1] = x;
+        }
+}
+
 /* Bad tet b[j] on w's copy, moving points within zone k. A tet that
  * survives after its zone held a move back is deferred to the round's
  * sweep. */
@@ -1257,11 +1287,11 @@ static void repair_tet(repair *r, worker *w, const int32_t k[3], int32_t j)
     double to = aim(r, j);
     if (s < 0 || w->q[s] >= to)
         return;
-    /* its own vertices first, then the apexes of its neighbours (the
-     * vertex across the face opposite each of them: entry nbr[f] of the
-     * tet array, as nbr holds 4 * slot + face): a tet that none of its
-     * vertices can fix may go once the points around it have moved.
-     * Vertex order, not slot order, so that every copy agrees. */
+    /* its own vertices first (most_bad_first), then the apexes of its
+     * neighbours (the vertex across the face opposite each of them: entry
+     * nbr[f] of the tet array, as nbr holds 4 * slot + face): a tet that
+     * none of its vertices can fix may go once the points around it have
+     * moved. Vertex order, not slot order, so that every copy agrees. */
     const int32_t *tets = dl_tri_tets(w->sp.tri), *tv = tets + 4 * (size_t)s;
     const int32_t *nbr = dl_tri_nbrs(w->sp.tri) + 4 * (size_t)s;
     int32_t movers[8];
@@ -1271,6 +1301,7 @@ static void repair_tet(repair *r, worker *w, const int32_t k[3], int32_t j)
             if (tv[f] == movers[m])
                 movers[4 + m] = tets[nbr[f]];
     }
+    most_bad_first(r, w, movers);
     int alive = 1;
     w->zone_hit = 0;
     for (int m = 0; m < 8 && alive && w->err == DL_OK; m++)
@@ -1550,7 +1581,8 @@ static int workers_init(repair *r)
     int nw = e->threads < REPAIR_COPIES ? e->threads : REPAIR_COPIES;
     r->w = calloc((size_t)(nw > 0 ? nw : 1), sizeof *r->w);
     r->moved = calloc((size_t)e->n + 1, sizeof *r->moved);
-    if (r->w == NULL || r->moved == NULL)
+    r->nbad_at = calloc((size_t)e->n + 1, sizeof *r->nbad_at);
+    if (r->w == NULL || r->moved == NULL || r->nbad_at == NULL)
         return DL_ENOMEM;
     r->nw = 1;
     r->w[0].sp = e->sp;
@@ -1592,6 +1624,7 @@ static void workers_free(repair *r)
     }
     free(r->w);
     free(r->moved);
+    free(r->nbad_at);
     free(r->b);
     free(r->runs);
 }

@@ -27,7 +27,9 @@ mesh() {
 # hand-over to peeling), smaller. None has a time limit: the
 # ThreadSanitizer build, ten times slower, would reach it (set b did, in
 # 60 s), and a run cut by the clock depends on the clock
-"$BIN" gen jittered 6000 --periodic --seed 3 -o "$tmp/p.json"
+# (seed 6: the set that still needs a pair move at 22 degrees once the
+# repair moves the vertices in most bad tets first)
+"$BIN" gen jittered 6000 --periodic --seed 6 -o "$tmp/p.json"
 "$BIN" gen jittered 6000 --seed 3 -o "$tmp/b.json"
 "$BIN" gen jittered 2000 --seed 3 -o "$tmp/s.json"
 opt_p="--target-dihedral 22 --time-limit 0"
