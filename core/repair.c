@@ -1258,11 +1258,11 @@ static int repair_by_pairs(const repair *r, worker *w, const int32_t k[3],
  * round's bad tets first, ties in vertex order: a move stops only at a
  * candidate that lifts every tet it changes to the aim, so moving such a
  * vertex mends its other bad tets too (100k jittered periodic points at
- * target 18: 30,358 moves instead of 35,671, 5% less repair time; 1M at
- * target 15: 187,306 instead of 229,259, 9% less). Not with snapped faces:
- * there those vertices are mostly pinned to a face, where they move within
- * its plane only, and three unseen 10k jittered cubes took 12-24%
- * longer. The counts
+ * target 18: 30,358 moves instead of 35,671, 6-8% less repair time; 1M at
+ * target 15: 187,306 instead of 229,259, 9% less). Not when points are
+ * pinned to box faces (snapped or box-shaped sets): those vertices are
+ * then mostly pinned, and move within a face's plane only, and three
+ * unseen 10k jittered cubes took 12-24% longer. The counts
  * come from the round's list, so every copy agrees. */
 static void most_bad_first(const repair *r, const worker *w, int32_t v[4])
 {
