@@ -177,7 +177,7 @@ typedef struct repair {
     uint32_t epoch;  /* counts the colours and sweeps */
     uint32_t *moved; /* per point: epoch << 3 | worker, of its last move */
     int32_t *nbad_at; /* per point: how many of the round's bad tets it is a
-                       * vertex of */
+                       * vertex of; NULL where most_bad_first is off */
     int32_t nlost;   /* bounded: tets given up to peeling */
     double *climb_pos; /* snapped faces: the positions when the climb
                         * ended (3n), its skin and the worst tet outside
@@ -1148,10 +1148,12 @@ static int collect_bad(repair *r, double thr)
         n++;
     }
     qsort(b, (size_t)n, sizeof *b, cmp_bad);
-    memset(r->nbad_at, 0, (size_t)r->e->n * sizeof *r->nbad_at);
-    for (int32_t j = 0; j < n; j++)
-        for (int m = 0; m < 4; m++)
-            r->nbad_at[w->sp.orig[b[j].v[m]]]++;
+    if (r->nbad_at != NULL) {
+        memset(r->nbad_at, 0, (size_t)r->e->n * sizeof *r->nbad_at);
+        for (int32_t j = 0; j < n; j++)
+            for (int m = 0; m < 4; m++)
+                r->nbad_at[w->sp.orig[b[j].v[m]]]++;
+    }
     free(r->b);
     r->b = b;
     r->nbad = n;
@@ -1262,11 +1264,12 @@ static int repair_by_pairs(const repair *r, worker *w, const int32_t k[3],
  * target 15: 187,306 instead of 229,259, 9% less). Not when points are
  * pinned to box faces (snapped or box-shaped sets): those vertices are
  * then mostly pinned, and move within a face's plane only, and three
- * unseen 10k jittered cubes took 12-24% longer. The counts
- * come from the round's list, so every copy agrees. */
+ * unseen 10k jittered cubes took 12-24% longer; there r->nbad_at is not
+ * kept (workers_init). The counts come from the round's list, so every
+ * copy agrees. */
 static void most_bad_first(const repair *r, const worker *w, int32_t v[4])
 {
-    if (r->e->fix != NULL)
+    if (r->nbad_at == NULL)
         return;
     const int32_t *o = w->sp.orig;
     for (int a = 1; a < 4; a++)
@@ -1581,8 +1584,11 @@ static int workers_init(repair *r)
     int nw = e->threads < REPAIR_COPIES ? e->threads : REPAIR_COPIES;
     r->w = calloc((size_t)(nw > 0 ? nw : 1), sizeof *r->w);
     r->moved = calloc((size_t)e->n + 1, sizeof *r->moved);
-    r->nbad_at = calloc((size_t)e->n + 1, sizeof *r->nbad_at);
-    if (r->w == NULL || r->moved == NULL || r->nbad_at == NULL)
+    /* pinned points: most_bad_first is off, and needs no counts */
+    r->nbad_at = e->fix != NULL ? NULL
+                                : calloc((size_t)e->n + 1, sizeof *r->nbad_at);
+    if (r->w == NULL || r->moved == NULL ||
+        (e->fix == NULL && r->nbad_at == NULL))
         return DL_ENOMEM;
     r->nw = 1;
     r->w[0].sp = e->sp;
