@@ -164,6 +164,70 @@ double dl_tet_min_dihedral(const double *a, const double *b, const double *c,
     return half_angle_deg(min_half_chord2(&s, 1.0));
 }
 
+/* The dihedral angle theta at the edge shared by faces i and j satisfies
+ * sin theta = 6V |e| / (|n_i| |n_j|) for area vectors n (twice the face
+ * areas) and 6V = det: squared, a test needs no root, no division and no
+ * arc sine. sin^2 theta > s2 for all six edges puts every angle strictly
+ * between the bar and its supplement, so the smallest above the bar.
+ * It answers only where dl_tet_min_dihedral must agree whatever the
+ * vertex order it rounds in: a bar of 0.5 to 60 degrees, a margin of 1e-9
+ * in s2, a determinant 1250 times further from its error bound than
+ * shape_init asks, and coordinate spans of 2^-60 to 2^60, where the
+ * degree-8 products stay normal without scaling. */
+#define CLEAR_MARGIN 1e-9
+#define CLEAR_SPAN 0x1p60
+#define CLEAR_S2_LO 7.6e-5 /* sin^2(0.5 degrees) = 7.615e-5 */
+#define CLEAR_S2_HI 0.75   /* sin^2(60 degrees) */
+
+int dl_tet_dihedrals_clear(const double *a, const double *b, const double *c,
+                           const double *d, double s2)
+{
+    if (!(s2 >= CLEAR_S2_LO && s2 <= CLEAR_S2_HI))
+        return 0;
+    const double *p[3] = { b, c, d };
+    double e[3][3], m = 0.0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            e[i][j] = p[i][j] - a[j];
+            m = fmax(m, fabs(e[i][j]));
+        }
+    if (!(m > 1.0 / CLEAR_SPAN && m < CLEAR_SPAN))
+        return 0;
+    double bc[3], bd[3], cd[3], n[4][3];
+    for (int j = 0; j < 3; j++) {
+        bc[j] = e[1][j] - e[0][j];
+        bd[j] = e[2][j] - e[0][j];
+        cd[j] = e[2][j] - e[1][j];
+    }
+    cross3(bc, bd, n[0]);
+    cross3(e[2], e[1], n[1]);
+    cross3(e[0], e[2], n[2]);
+    cross3(e[1], e[0], n[3]);
+    double det = -dot3(e[0], n[1]);
+    double perm = fabs(e[0][0]) * (fabs(e[1][1] * e[2][2])
+                                   + fabs(e[1][2] * e[2][1]))
+                + fabs(e[0][1]) * (fabs(e[1][2] * e[2][0])
+                                   + fabs(e[1][0] * e[2][2]))
+                + fabs(e[0][2]) * (fabs(e[1][0] * e[2][1])
+                                   + fabs(e[1][1] * e[2][0]));
+    if (!(fabs(det) > 1e4 * DBL_EPSILON * perm))
+        return 0;
+    /* faces i and j meet at the edge between the other two vertices:
+     * (2,3) at ab, (1,3) at ac, (1,2) at ad, (0,3) at bc, (0,2) at bd,
+     * (0,1) at cd */
+    const double *edge[6] = { e[0], e[1], e[2], bc, bd, cd };
+    static const int fi[6] = { 2, 1, 1, 0, 0, 0 };
+    static const int fj[6] = { 3, 3, 2, 3, 2, 1 };
+    double n2[4];
+    for (int i = 0; i < 4; i++)
+        n2[i] = dot3(n[i], n[i]);
+    double det2 = det * det, bar = s2 * (1.0 + CLEAR_MARGIN);
+    for (int k = 0; k < 6; k++)
+        if (!(det2 * dot3(edge[k], edge[k]) > bar * (n2[fi[k]] * n2[fj[k]])))
+            return 0;
+    return 1;
+}
+
 /* Shortest squared edge length, in the scaled units of s. */
 static double shortest_edge2(const shape *s)
 {

@@ -30,6 +30,16 @@ void dl_tet_quality(const double *a, const double *b, const double *c,
 double dl_tet_min_dihedral(const double *a, const double *b, const double *c,
                            const double *d);
 
+/* Is every dihedral angle of tet abcd certainly above the angle bar whose
+ * squared sine is s2, and below 180 - bar? Then dl_tet_min_dihedral is
+ * above bar too, in whatever order it is given the vertices. 0 when not,
+ * or when the test cannot tell (bars outside 0.5-60 degrees, a margin of
+ * 1e-9 in s2, nearly flat tets, extreme coordinates): the caller then
+ * measures the tet. A filter for the engine's hot path, with no root and
+ * no arc sine. [fails: none] */
+int dl_tet_dihedrals_clear(const double *a, const double *b, const double *c,
+                           const double *d, double s2);
+
 /* Histogram layout, fixed so that reports can be compared. */
 #define DL_HIST_DIHEDRAL 90  /* min dihedral: 1-degree bins over [0, 90) */
 #define DL_HIST_SIGMA 50     /* sigma_norm: bins of 0.1 over [0, 5); >= 5 in

@@ -426,24 +426,30 @@ static double slot_quality(const dl_engine *e, const dl_space *s, int32_t t)
     return dl_space_min_dihedral(s, t);
 }
 
-/* slot_quality of the tet an insertion would create on face f (4s+i) with
- * apex at `at`, as a probe gives it, when the probe's cavity is finite: the
- * new tet is then finite too, and its one face that can lie on the hull is
- * f. */
-static double new_tet_quality(const dl_engine *e, const dl_space *s,
-                              int32_t f, int32_t apex, const double at[3])
+/* Would the tet an insertion creates on face f (4s+i), with apex at `at`,
+ * be no better than bar (its slot_quality, when the probe's cavity is
+ * finite: the new tet is then finite too, and its one face that can lie
+ * on the hull is f)? s2 = sin^2(bar) for the filter that decides most
+ * faces without measuring them (0: none): 89% of them at 100k jittered
+ * periodic points and target 18 (5.43M of 6.08M), which took 4% off the
+ * repair at 1M points, for the same moves. */
+static int new_tet_loses(const dl_engine *e, const dl_space *s, int32_t f,
+                         int32_t apex, const double at[3], double bar,
+                         double s2)
 {
     const int32_t *tv = dl_tri_tets(s->tri), *nb = dl_tri_nbrs(s->tri);
     const int32_t *sv = tv + (f & ~3), *face = DL_FACE[f & 3];
     int32_t v[4] = {sv[face[0]], sv[face[1]], sv[face[2]], apex};
     if (s->periodic && v[0] >= s->n && v[1] >= s->n && v[2] >= s->n &&
         apex >= s->n)
-        return 90.0; /* not kept */
+        return 90.0 <= bar; /* not kept */
     if (e->skin != NULL &&
         ((e->skin[v[0]] && e->skin[v[1]] && e->skin[v[2]] && e->skin[apex]) ||
          (infinite(tv + (nb[f] & ~3)) && skin_face(e, v))))
-        return 90.0;
-    return dl_space_min_dihedral_of(s, v, apex, at);
+        return 90.0 <= bar;
+    if (dl_space_dihedrals_clear(s, v, apex, at, s2))
+        return 0;
+    return dl_space_min_dihedral_of(s, v, apex, at) <= bar;
 }
 
 static int mark_skin(dl_engine *e, double thr)
@@ -665,7 +671,7 @@ static int open_hole(const repair *r, worker *w)
  * new infinite tet, which the probe does not build. Its quality is known
  * all the same when no such face could grow skin (on a snapped or box
  * face: the apex and the edge share a pinned axis); a new tet with a
- * vertex at infinity is not kept. 1: new_tet_quality tells it. */
+ * vertex at infinity is not kept. 1: new_tet_loses tells it. */
 static int skin_known(const dl_engine *e, const dl_space *s, int32_t f,
                       int32_t apex)
 {
@@ -682,12 +688,14 @@ static int skin_known(const dl_engine *e, const dl_space *s, int32_t f,
 }
 
 /* Would the new tet on probe face f, with apex id at x, be no better
- * than bar? (With the hull changing, only when its skin is known.) */
+ * than bar (s2 as for new_tet_loses)? With the hull changing, only when
+ * its skin is known. */
 static int face_loses(const repair *r, const dl_space *s, int hull,
-                      int32_t f, int32_t id, const double x[3], double bar)
+                      int32_t f, int32_t id, const double x[3], double bar,
+                      double s2)
 {
     return (!hull || skin_known(r->e, s, f, id)) &&
-           new_tet_quality(r->e, s, f, id, x) <= bar;
+           new_tet_loses(r->e, s, f, id, x, bar, s2);
 }
 
 /* Does candidate x for point i lose against best, as tx_score would find
@@ -722,6 +730,8 @@ static int probe_loses(const repair *r, worker *w, int32_t i,
     for (int32_t k = 0; k < w->nhole; k++)
         if (w->hole[k].q <= bar && !dl_tri_probe_hit(t, w->hole[k].slot))
             return 1;
+    double sb = sin(bar * (3.14159265358979323846 / 180.0));
+    double s2 = bar < 90 ? sb * sb : 0; /* the filter takes bars below 60 */
     /* The new tets are tried until one is no better than bar, 13 of them
      * a probe on average (a 100k periodic repair) when in slot order. The
      * candidates of a move lie close together, so the face whose tet
@@ -732,14 +742,14 @@ static int probe_loses(const repair *r, worker *w, int32_t i,
         const int32_t *f = dl_tri_probe_faces(t, k, &nf);
         for (int32_t j = 0; j < nf; j++)
             if (f[j] == w->killer &&
-                face_loses(r, s, hull, f[j], ids[k], at + 3 * k, bar))
+                face_loses(r, s, hull, f[j], ids[k], at + 3 * k, bar, s2))
                 return 1;
     }
     for (int k = 0; k < m; k++) {
         const int32_t *f = dl_tri_probe_faces(t, k, &nf);
         for (int32_t j = 0; j < nf; j++)
             if (f[j] != w->killer &&
-                face_loses(r, s, hull, f[j], ids[k], at + 3 * k, bar)) {
+                face_loses(r, s, hull, f[j], ids[k], at + 3 * k, bar, s2)) {
                 w->killer = f[j];
                 return 1;
             }

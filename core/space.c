@@ -162,6 +162,16 @@ double dl_space_min_dihedral_of(const dl_space *s, const int32_t tv[4],
     return dl_tet_min_dihedral(q[0], q[1], q[2], q[3]);
 }
 
+int dl_space_dihedrals_clear(const dl_space *s, const int32_t tv[4],
+                             int32_t apex, const double at[3], double s2)
+{
+    /* the answer is certain, so it does not depend on the vertex order */
+    const double *x = dl_tri_xyz(s->tri), *q[4];
+    for (int k = 0; k < 4; k++)
+        q[k] = tv[k] == apex ? at : x + 3 * (size_t)tv[k];
+    return dl_tet_dihedrals_clear(q[0], q[1], q[2], q[3], s2);
+}
+
 /* Circumcentre and squared radius in floating point (for the margin test,
  * which has slack); returns 0 for a (numerically) flat tet. */
 static int circumball(const double *a, const double *b, const double *c,

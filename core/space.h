@@ -76,6 +76,12 @@ double dl_space_min_dihedral(const dl_space *s, int32_t t);
 double dl_space_min_dihedral_of(const dl_space *s, const int32_t tv[4],
                                 int32_t apex, const double at[3]);
 
+/* dl_tet_dihedrals_clear for the same tet, read as dl_space_min_dihedral_of
+ * reads it: 1 when that tet's min dihedral is certainly above the bar whose
+ * squared sine is s2. [fails: none] */
+int dl_space_dihedrals_clear(const dl_space *s, const int32_t tv[4],
+                             int32_t apex, const double at[3], double s2);
+
 /* A copy of s with a triangulation of its own (a deep copy) that borrows
  * everything else from s, which must outlive it; for a thread that moves
  * points in its own copy. Free it with dl_space_free_copy. [fails: oom] */

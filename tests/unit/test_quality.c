@@ -407,6 +407,109 @@ static void test_scale_translate(void)
           t.min_dihedral, t.max_dihedral, t.rho, t.volume);
 }
 
+static double sin2_deg(double deg)
+{
+    double s = sin(deg * 3.14159265358979323846 / 180.0);
+    return s * s;
+}
+
+/* dl_tet_min_dihedral in all 24 vertex orders: the smallest and the
+ * largest value it rounds to. */
+static void min_dihedral_orders(const double p[4][3], double *lo, double *hi)
+{
+    *lo = INFINITY;
+    *hi = -INFINITY;
+    for (int a = 0; a < 4; a++)
+        for (int b = 0; b < 4; b++)
+            for (int c = 0; c < 4; c++) {
+                int d = 6 - a - b - c;
+                if (a == b || a == c || b == c)
+                    continue;
+                double m = dl_tet_min_dihedral(p[a], p[b], p[c], p[d]);
+                *lo = fmin(*lo, m);
+                *hi = fmax(*hi, m);
+            }
+}
+
+/* One tet against bars around its own angles: the filter may say 1 only
+ * when every order of the measure is above the bar (sound), and must say 1
+ * when the oracle's angles clear the bar by a degree and the tet's span is
+ * one it takes (it decides). Returns the number of bars it decided. */
+static int check_clear(const char *what, const double p[4][3], int *bad)
+{
+    oracle o;
+    compute_oracle(p[0], p[1], p[2], p[3], &o);
+    double lo, hi, span = 0;
+    min_dihedral_orders(p, &lo, &hi);
+    for (int i = 1; i < 4; i++)
+        for (int j = 0; j < 3; j++)
+            span = fmax(span, fabs(p[i][j] - p[0][j]));
+    double m = (double)o.min_dih, bars[8] = { lo, hi, nextafter(lo, 0),
+        m - 1e-7, m + 1e-7, m - 1.5, 0.5 + 60 * urand(), m * urand() };
+    int decided = 0;
+    for (int k = 0; k < 8; k++) {
+        double bar = bars[k];
+        int said = dl_tet_dihedrals_clear(p[0], p[1], p[2], p[3],
+                                          sin2_deg(bar));
+        decided += said;
+        int must = bar >= 0.5 && bar <= 60 && span > 0x1p-59 &&
+                   span < 0x1p59 && o.min_dih > bar + 1 &&
+                   o.max_dih < 179 - bar;
+        if ((said && !(lo > bar)) || (must && !said)) {
+            if ((*bad)++ < 5)
+                CHECK(0, "%s: bar %.17g said %d, measure %.17g-%.17g, "
+                      "oracle %.17Lg-%.17Lg", what, bar, said, lo, hi,
+                      o.min_dih, o.max_dih);
+        }
+    }
+    return decided;
+}
+
+/* The filter the repair runs before measuring a probe's new tet
+ * (dl_tet_dihedrals_clear). */
+static void test_clear_filter(void)
+{
+    int bad = 0, decided = 0;
+    double p[4][3];
+    for (int t = 0; t < 3000; t++) {
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 3; j++)
+                p[i][j] = urand() * 2 - 1;
+        decided += check_clear("random", p, &bad);
+    }
+    CHECK(decided > 3000, "the filter decided only %d of 24000 bars",
+          decided);
+    /* slivers, caps and near-flat tets, at tiny and huge scales */
+    const double scales[] = { 1.0, 1e-3, 1e3, 1e-30, 1e30, 0x1p-61, 0x1p61 };
+    for (int sc = 0; sc < 7; sc++)
+        for (int k = 0; k <= 14; k++) {
+            double h = pow(10.0, -k), f = scales[sc];
+            double sl[4][3] = { { 0, 0, h }, { 1, 0, -h }, { 1, 1, h },
+                                { 0, 1, -h } };
+            double cap[4][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 0.5, 0.8, 0 },
+                                 { 0.5, 0.8 / 3.0, h } };
+            for (int i = 0; i < 4; i++)
+                for (int j = 0; j < 3; j++) {
+                    sl[i][j] *= f;
+                    cap[i][j] *= f;
+                }
+            check_clear("sliver", sl, &bad);
+            check_clear("cap", cap, &bad);
+        }
+    double reg[4][3] = { { 1, 1, 1 }, { 1, -1, -1 }, { -1, 1, -1 },
+                         { -1, -1, 1 } };
+    CHECK(dl_tet_dihedrals_clear(reg[0], reg[1], reg[2], reg[3],
+                                 sin2_deg(60)),
+          "regular tet (70.5 degrees) not clear of 60");
+    CHECK(!dl_tet_dihedrals_clear(reg[0], reg[1], reg[2], reg[3],
+                                  sin2_deg(65)),
+          "a bar of 65 degrees is past the filter's range");
+    CHECK(!dl_tet_dihedrals_clear(reg[0], reg[1], reg[2], reg[3],
+                                  sin2_deg(0.2)),
+          "a bar of 0.2 degrees is below the filter's range");
+    CHECK(bad == 0, "%d filter answers wrong", bad);
+}
+
 static dl_tetq synth(double mind, double sn, double rho)
 {
     dl_tetq t;
@@ -548,6 +651,7 @@ int main(void)
     test_flat();
     test_permutations();
     test_scale_translate();
+    test_clear_filter();
     test_bins();
     test_accumulate();
     TEST_REPORT("test_quality");
