@@ -51,6 +51,33 @@ static double dot3(const double *u, const double *v)
     return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
 }
 
+/* Area vectors of the faces opposite a, b, c, d, from the edge vectors
+ * e = (b-a, c-a, d-a). For det > 0 they point outward: vertex a lies on
+ * the negative side of (c-b)x(d-b), b on the positive side of
+ * (c-a)x(d-a), and so on. Inline: GCC kept it out of line otherwise, on
+ * the repair's hot path (1-2% of its time at 100k points). */
+static inline void face_vectors(const double e[3][3], double n[4][3])
+{
+    double bc[3], bd[3];
+    for (int j = 0; j < 3; j++) {
+        bc[j] = e[1][j] - e[0][j];
+        bd[j] = e[2][j] - e[0][j];
+    }
+    cross3(bc, bd, n[0]);
+    cross3(e[2], e[1], n[1]);
+    cross3(e[0], e[2], n[2]);
+    cross3(e[1], e[0], n[3]);
+}
+
+/* The permanent of |e|, which bounds the rounding of the determinant of
+ * edge vectors e (Shewchuk 1997). */
+static double permanent(const double e[3][3])
+{
+    return fabs(e[0][0]) * (fabs(e[1][1] * e[2][2]) + fabs(e[1][2] * e[2][1]))
+         + fabs(e[0][1]) * (fabs(e[1][2] * e[2][0]) + fabs(e[1][0] * e[2][2]))
+         + fabs(e[0][2]) * (fabs(e[1][0] * e[2][1]) + fabs(e[1][1] * e[2][0]));
+}
+
 /* The shape of one tet, shared by dl_tet_quality and dl_tet_min_dihedral so
  * that both report the same min dihedral bit for bit. */
 typedef struct shape {
@@ -71,24 +98,9 @@ static int shape_init(const double *a, const double *b, const double *c,
     if (!edge_vectors(a, b, c, d, s->e, &s->ex))
         return 0;
     double (*e)[3] = s->e;
-    double bc[3], bd[3];
-    for (int j = 0; j < 3; j++) {
-        bc[j] = e[1][j] - e[0][j];
-        bd[j] = e[2][j] - e[0][j];
-    }
-    /* For det > 0 these point outward: vertex a lies on the negative side
-     * of (c-b)x(d-b), b on the positive side of (c-a)x(d-a), and so on. */
-    cross3(bc, bd, s->nrm[0]);
-    cross3(e[2], e[1], s->nrm[1]);
-    cross3(e[0], e[2], s->nrm[2]);
-    cross3(e[1], e[0], s->nrm[3]);
+    face_vectors(e, s->nrm);
     s->det = -dot3(e[0], s->nrm[1]);
-    double perm = fabs(e[0][0]) * (fabs(e[1][1] * e[2][2])
-                                   + fabs(e[1][2] * e[2][1]))
-                + fabs(e[0][1]) * (fabs(e[1][2] * e[2][0])
-                                   + fabs(e[1][0] * e[2][2]))
-                + fabs(e[0][2]) * (fabs(e[1][0] * e[2][1])
-                                   + fabs(e[1][1] * e[2][0]));
+    double perm = permanent(e);
     if (!(fabs(s->det) > 8.0 * DBL_EPSILON * perm))
         return 0;
     for (int i = 0; i < 4; i++) {
@@ -199,17 +211,9 @@ int dl_tet_dihedrals_clear(const double *a, const double *b, const double *c,
         bd[j] = e[2][j] - e[0][j];
         cd[j] = e[2][j] - e[1][j];
     }
-    cross3(bc, bd, n[0]);
-    cross3(e[2], e[1], n[1]);
-    cross3(e[0], e[2], n[2]);
-    cross3(e[1], e[0], n[3]);
+    face_vectors(e, n);
     double det = -dot3(e[0], n[1]);
-    double perm = fabs(e[0][0]) * (fabs(e[1][1] * e[2][2])
-                                   + fabs(e[1][2] * e[2][1]))
-                + fabs(e[0][1]) * (fabs(e[1][2] * e[2][0])
-                                   + fabs(e[1][0] * e[2][2]))
-                + fabs(e[0][2]) * (fabs(e[1][0] * e[2][1])
-                                   + fabs(e[1][1] * e[2][0]));
+    double perm = permanent(e);
     if (!(fabs(det) > 1e4 * DBL_EPSILON * perm))
         return 0;
     /* faces i and j meet at the edge between the other two vertices:
