@@ -191,6 +191,14 @@ double dl_tet_min_dihedral(const double *a, const double *b, const double *c,
 #define CLEAR_S2_LO 7.6e-5 /* sin^2(0.5 degrees) = 7.615e-5 */
 #define CLEAR_S2_HI 0.75   /* sin^2(60 degrees) */
 
+double dl_clear_bar(double deg)
+{
+    if (!(deg >= 0.5 && deg <= 60.0))
+        return 0.0; /* sin^2 is not monotone past 90: no bar there */
+    double s = sin(deg * (3.14159265358979323846 / 180.0));
+    return s * s;
+}
+
 int dl_tet_dihedrals_clear(const double *a, const double *b, const double *c,
                            const double *d, double s2)
 {

@@ -40,6 +40,11 @@ double dl_tet_min_dihedral(const double *a, const double *b, const double *c,
 int dl_tet_dihedrals_clear(const double *a, const double *b, const double *c,
                            const double *d, double s2);
 
+/* The s2 that dl_tet_dihedrals_clear takes for a bar of deg degrees:
+ * sin^2(deg) for bars of 0.5-60 degrees, 0 (never clear) elsewhere, so
+ * that an obtuse bar cannot pass for its supplement. [fails: none] */
+double dl_clear_bar(double deg);
+
 /* Histogram layout, fixed so that reports can be compared. */
 #define DL_HIST_DIHEDRAL 90  /* min dihedral: 1-degree bins over [0, 90) */
 #define DL_HIST_SIGMA 50     /* sigma_norm: bins of 0.1 over [0, 5); >= 5 in

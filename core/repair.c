@@ -730,8 +730,7 @@ static int probe_loses(const repair *r, worker *w, int32_t i,
     for (int32_t k = 0; k < w->nhole; k++)
         if (w->hole[k].q <= bar && !dl_tri_probe_hit(t, w->hole[k].slot))
             return 1;
-    double sb = sin(bar * (3.14159265358979323846 / 180.0));
-    double s2 = bar < 90 ? sb * sb : 0; /* the filter takes bars below 60 */
+    double s2 = dl_clear_bar(bar);
     /* The new tets are tried until one is no better than bar, 13 of them
      * a probe on average (a 100k periodic repair) when in slot order. The
      * candidates of a move lie close together, so the face whose tet
